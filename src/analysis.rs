@@ -1,0 +1,197 @@
+//! Load a session's files and run one trial end to end: read → signals → calibration → estimate.
+//! This is what `fpalab analyze`, `fpalab validate` and the GUI call.
+
+use crate::calibration::{self, SensorToFoot};
+use crate::error::{Error, Result};
+use crate::estimate::{self, Estimate};
+use crate::io;
+use crate::model::{Condition, ImuRecording, Session, Side, TrialSpec};
+use crate::params::{CalibrationMode, Params};
+use crate::signal::{self, InertialSignals};
+use nalgebra::Vector3;
+use std::path::{Path, PathBuf};
+
+/// One analysed trial with everything that went into it.
+#[derive(Debug, Clone)]
+pub struct TrialAnalysis {
+    pub participant: String,
+    pub trial: String,
+    pub condition: Condition,
+    pub side: Side,
+    pub imu_path: PathBuf,
+    pub recording: ImuRecording,
+    pub signals: InertialSignals,
+    pub estimate: Estimate,
+    /// Non-fatal problems worth showing (e.g. calibration fallbacks).
+    pub warnings: Vec<String>,
+}
+
+/// Loaded calibration inputs of a session, read once and reused for every trial and mode.
+#[derive(Debug, Clone, Default)]
+pub struct CalibrationData {
+    /// Specific force of the static trial, S, m/s² (still samples only).
+    pub static_acc_s_mps2: Option<Vec<Vector3<f64>>>,
+    /// Angular rate of the dynamic (flexion) trial, S, rad/s.
+    pub flexion_gyr_s_radps: Option<Vec<Vector3<f64>>>,
+    /// Optical calibration result (needs the static mocap trial and the cluster geometry).
+    pub optical: Option<std::result::Result<SensorToFoot, String>>,
+    pub fixture_yaw_offset_deg: f64,
+}
+
+/// Read a session's calibration trials. Missing optional files are left `None`; files that are named
+/// but unreadable are errors.
+pub fn load_calibration_data(session: &Session) -> Result<CalibrationData> {
+    let c = &session.calibration;
+    let mut out = CalibrationData { fixture_yaw_offset_deg: c.fixture_yaw_offset_deg, ..Default::default() };
+    if let Some(p) = &c.static_imu {
+        let sig = signal::inertial::from_recording(&io::read_imu(p)?)?;
+        out.static_acc_s_mps2 = Some(sig.acc_s_mps2.clone());
+    }
+    if let Some(p) = &c.dynamic_imu {
+        let rec = io::read_imu(p)?;
+        let sig = signal::inertial::from_recording(&rec)?;
+        out.flexion_gyr_s_radps = Some(sig.gyr_s_radps.clone());
+    }
+    if let Some(p) = &c.static_mocap {
+        out.optical = Some(optical_from_static(session, p));
+    }
+    Ok(out)
+}
+
+fn optical_from_static(session: &Session, path: &Path) -> std::result::Result<SensorToFoot, String> {
+    let rec = io::read_mocap(path).map_err(|e| e.to_string())?;
+    let mk = &session.markers;
+    if mk.sensor_cluster.len() < 3 {
+        return Err("optical calibration needs ≥ 3 [markers.sensor_cluster] entries in the manifest".into());
+    }
+    let mut in_s = Vec::new();
+    let mut in_lab = Vec::new();
+    for (name, xyz) in &mk.sensor_cluster {
+        in_s.push(Vector3::new(xyz[0], xyz[1], xyz[2]));
+        in_lab.push(crate::mocap::mean_marker(&rec, name)?);
+    }
+    let heel = crate::mocap::mean_marker(&rec, &mk.heel)?;
+    let fm1 = mk.first_metatarsal.as_deref().ok_or("manifest has no markers.first_metatarsal")?;
+    let fm5 = mk.fifth_metatarsal.as_deref().ok_or("manifest has no markers.fifth_metatarsal")?;
+    let (fm1, fm5) = (crate::mocap::mean_marker(&rec, fm1)?, crate::mocap::mean_marker(&rec, fm5)?);
+    let (a, b) = match mk.between_metatarsals.as_deref() {
+        Some(n) => crate::mocap::fmv_weights(&fm1, &fm5, &crate::mocap::mean_marker(&rec, n)?),
+        None => (0.5, 0.5),
+    };
+    let fmv = crate::mocap::fmv(&fm1, &fm5, a, b);
+    calibration::optical(&in_s, &in_lab, &heel, &fmv).map_err(|e| e.to_string())
+}
+
+/// The sensor-to-foot rotation for `mode`, from a session's calibration data; `walking` resolves the
+/// dynamic calibration's forward sign.
+pub fn calibrate(
+    mode: CalibrationMode,
+    data: &CalibrationData,
+    walking: &InertialSignals,
+    side: Side,
+    params: &Params,
+) -> Result<SensorToFoot> {
+    match mode {
+        CalibrationMode::None => Ok(SensorToFoot::identity()),
+        CalibrationMode::Fixture => {
+            let acc = data
+                .static_acc_s_mps2
+                .as_ref()
+                .ok_or_else(|| Error::Other("fixture calibration needs calibration.static_imu".into()))?;
+            calibration::fixture(acc, data.fixture_yaw_offset_deg)
+        }
+        CalibrationMode::Dynamic => {
+            let acc = data
+                .static_acc_s_mps2
+                .as_ref()
+                .ok_or_else(|| Error::Other("dynamic calibration needs calibration.static_imu".into()))?;
+            let gyr = data
+                .flexion_gyr_s_radps
+                .as_ref()
+                .ok_or_else(|| Error::Other("dynamic calibration needs calibration.dynamic_imu".into()))?;
+            let c = calibration::dynamic(acc, gyr)?;
+            estimate::resolve_forward(walking, &c, side, params)
+        }
+        CalibrationMode::Optical => match &data.optical {
+            Some(Ok(c)) => Ok(c.clone()),
+            Some(Err(e)) => Err(Error::Other(format!("optical calibration: {e}"))),
+            None => Err(Error::Other("optical calibration needs calibration.static_mocap".into())),
+        },
+    }
+}
+
+/// Analyse one trial of a session with `params.calibration`.
+pub fn analyze_trial(session: &Session, trial: &TrialSpec, data: &CalibrationData, params: &Params) -> Result<TrialAnalysis> {
+    let recording = io::read_imu(&trial.imu)?;
+    let signals = signal::inertial::from_recording(&recording)?;
+    let cal = calibrate(params.calibration, data, &signals, session.side, params)?;
+    let estimate = estimate::run(&signals, &cal, session.side, params)?;
+    Ok(TrialAnalysis {
+        participant: session.participant.clone(),
+        trial: trial.name.clone(),
+        condition: trial.condition,
+        side: session.side,
+        imu_path: trial.imu.clone(),
+        recording,
+        signals,
+        estimate,
+        warnings: Vec::new(),
+    })
+}
+
+/// Analyse a single IMU file without a manifest. Calibration: `none` as asked; `fixture` and
+/// `dynamic` fall back to a fixture calibration from the first still second of the file (yaw 0),
+/// with a warning; `optical` is an error.
+pub fn analyze_file(path: &Path, side: Side, params: &Params) -> Result<TrialAnalysis> {
+    let recording = io::read_imu(path)?;
+    let signals = signal::inertial::from_recording(&recording)?;
+    analyze_signals(path, recording, signals, side, params)
+}
+
+/// As [`analyze_file`], on signals already read.
+pub fn analyze_signals(
+    path: &Path,
+    recording: ImuRecording,
+    signals: InertialSignals,
+    side: Side,
+    params: &Params,
+) -> Result<TrialAnalysis> {
+    let mut warnings = Vec::new();
+    let cal = match params.calibration {
+        CalibrationMode::None => SensorToFoot::identity(),
+        CalibrationMode::Optical => {
+            return Err(Error::Other(format!(
+                "{}: optical calibration needs a session manifest with a static mocap trial",
+                path.display()
+            )))
+        }
+        _ => {
+            let det = crate::stance::detect(&signals.acc_s_mps2, &signals.gyr_s_radps, &signals.valid, signals.rate_hz, params);
+            let need = (signals.rate_hz * 1.0).round() as usize;
+            let st = det.stances.iter().find(|s| s.len() >= need).ok_or_else(|| {
+                Error::Other(format!(
+                    "{}: no still period of ≥ 1 s to level the sensor; use --calibration none or a session manifest",
+                    path.display()
+                ))
+            })?;
+            warnings.push(format!(
+                "no calibration trials: fixture calibration (yaw 0) from the still period {:.2}–{:.2} s",
+                signals.time_s[st.start], signals.time_s[st.end]
+            ));
+            calibration::fixture(&signals.acc_s_mps2[st.start..=st.end], 0.0)?
+        }
+    };
+    let estimate = estimate::run(&signals, &cal, side, params)?;
+    let trial = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Ok(TrialAnalysis {
+        participant: String::new(),
+        trial,
+        condition: Condition::Natural,
+        side,
+        imu_path: path.to_path_buf(),
+        recording,
+        signals,
+        estimate,
+        warnings,
+    })
+}

@@ -1,0 +1,85 @@
+//! The `fpalab` command line (clap). One file per subcommand; each has `Args` and `run`.
+//!
+//! Exit codes: 0 success, 1 the data or files could not be processed (the message says which file,
+//! line and column), 2 bad command-line usage.
+
+use clap::{Parser, Subcommand};
+
+pub mod analyze;
+pub mod figure;
+pub mod inspect;
+pub mod params_cmd;
+pub mod simulate;
+pub mod validate;
+
+/// Foot Progression Angle from a single foot-worn IMU, validated against optical motion capture.
+///
+/// Without a subcommand, opens the workbench on the bundled sample session (needs the `gui` feature).
+#[derive(Debug, Parser)]
+#[command(name = "fpalab", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print what was read from a file: format, dialect, columns, rate, duration, gaps, markers.
+    Inspect(inspect::Args),
+    /// Print the default parameter set as commented TOML (for --params FILE).
+    Params(params_cmd::Args),
+    /// Estimate the FPA of every stride of a session, a trial or a single IMU file.
+    Analyze(analyze::Args),
+    /// Write a simulated cohort with ground truth in the vendors' formats.
+    Simulate(simulate::Args),
+    /// Validate against optical motion capture: steps, Table 10.1 summary, drift curve, statistics, figures.
+    Validate(validate::Args),
+    /// Make one figure (SVG and PNG).
+    Figure(figure::Args),
+    /// Open the workbench on a session, a cohort or a single IMU file.
+    Gui(GuiArgs),
+}
+
+/// Arguments of `fpalab gui`.
+#[derive(Debug, clap::Args)]
+pub struct GuiArgs {
+    /// A session folder, a `session.toml`, a cohort folder or a single IMU file.
+    pub path: Option<std::path::PathBuf>,
+}
+
+/// The bundled sample session the app and the README open by default.
+pub fn default_sample_path() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("sample_sessions")
+}
+
+/// Parse the command line and run; returns the process exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Some(Command::Inspect(a)) => inspect::run(&a),
+        Some(Command::Params(a)) => params_cmd::run(&a),
+        Some(Command::Analyze(a)) => analyze::run(&a),
+        Some(Command::Simulate(a)) => simulate::run(&a),
+        Some(Command::Validate(a)) => validate::run(&a),
+        Some(Command::Figure(a)) => figure::run(&a),
+        Some(Command::Gui(a)) => run_gui(a.path),
+        None => run_gui(None),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            1
+        }
+    }
+}
+
+#[cfg(feature = "gui")]
+fn run_gui(path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
+    crate::gui::run(path.unwrap_or_else(default_sample_path))
+}
+
+#[cfg(not(feature = "gui"))]
+fn run_gui(_path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
+    anyhow::bail!("this fpalab was built without the `gui` feature; run a subcommand (see `fpalab --help`)")
+}

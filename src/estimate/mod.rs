@@ -1,0 +1,181 @@
+//! The FPA estimator (thesis chapter 6): signals → mid-stance → strides → heading reset →
+//! peak-deceleration point and drift-corrected trajectory.
+//!
+//! [`estimate`] is a pure function of a recording's inertial signals, the sensor-to-foot rotation and
+//! the parameters. Every intermediate result is kept in [`Estimate`] so the GUI and figures can draw it.
+
+use crate::calibration::SensorToFoot;
+use crate::error::Result;
+use crate::model::Side;
+use crate::params::Params;
+use crate::signal::InertialSignals;
+use crate::stance::StanceDetection;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+mod pipeline;
+pub use pipeline::estimate;
+
+/// Why a stride is suspicious. Flagged strides stay in the output; `flags` says why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum StrideFlag {
+    /// One of its bounding stances was split in two (a short gap between two still phases).
+    SplitStance,
+    /// Much shorter than its neighbours (`stance.stride_duration_ratio`).
+    Short,
+    /// Much longer than its neighbours.
+    Long,
+    /// Packets were lost within the stride.
+    AcrossGap,
+    /// The device marked samples invalid within the stride.
+    InvalidSamples,
+    /// No peak-deceleration point could be found (swing too short after excluding stances).
+    NoPdp,
+    /// The trajectory end point is too short for a heading (< 0.1 m).
+    NoDisplacement,
+}
+
+impl StrideFlag {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StrideFlag::SplitStance => "split-stance",
+            StrideFlag::Short => "short",
+            StrideFlag::Long => "long",
+            StrideFlag::AcrossGap => "across-gap",
+            StrideFlag::InvalidSamples => "invalid-samples",
+            StrideFlag::NoPdp => "no-pdp",
+            StrideFlag::NoDisplacement => "no-displacement",
+        }
+    }
+}
+
+/// Join flags as `a;b` for CSV (empty for a clean stride).
+pub fn flags_to_string(flags: &[StrideFlag]) -> String {
+    flags.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(";")
+}
+
+/// One stride: from the midpoint of one mid-stance to the midpoint of the next (thesis Fig. 6.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stride {
+    /// 0-based stride number in the trial.
+    pub index: usize,
+    /// First sample (midpoint of the mid-stance that starts it).
+    pub start: usize,
+    /// Last sample (midpoint of the next mid-stance), inclusive.
+    pub end: usize,
+    /// Stride start, s since the first sample of the IMU file.
+    pub t_start_s: f64,
+    /// Stride end, s since the first sample of the IMU file.
+    pub t_end_s: f64,
+    /// FPA by the peak-deceleration point, degrees, toe-out positive.
+    pub fpa_pdp_deg: Option<f64>,
+    /// FPA by the trajectory end point, degrees, toe-out positive.
+    pub fpa_traj_deg: Option<f64>,
+    /// Sample of the peak deceleration point.
+    pub pdp_sample: Option<usize>,
+    /// Smoothed specific force minus gravity at the PDP, foot-flat frame F, m/s².
+    pub pdp_acc_f_mps2: Option<Vector3<f64>>,
+    /// Stride end point in the foot-flat frame F, m.
+    pub end_pos_f_m: Vector3<f64>,
+    /// Horizontal length of the stride, m.
+    pub stride_length_m: f64,
+    /// Heading of the foot's x axis in L at the stride start (yaw about z from east), degrees.
+    pub heading_l_deg: f64,
+    pub flags: Vec<StrideFlag>,
+}
+
+impl Stride {
+    pub fn duration_s(&self) -> f64 {
+        self.t_end_s - self.t_start_s
+    }
+    pub fn is_clean(&self) -> bool {
+        self.flags.is_empty()
+    }
+}
+
+/// Per-sample traces of every stride, in that stride's foot-flat frame F.
+///
+/// Stride `k` covers `offsets[k]..offsets[k + 1]` of every vector, i.e. samples `start..=end`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Traces {
+    pub offsets: Vec<usize>,
+    /// Free acceleration (specific force rotated into F, gravity removed), m/s².
+    pub free_acc_f_mps2: Vec<Vector3<f64>>,
+    /// The same, Hanning-smoothed (PDP method), m/s².
+    pub free_acc_smooth_f_mps2: Vec<Vector3<f64>>,
+    /// Velocity integrated from rest before drift correction (eq. 6.5), m/s.
+    pub vel_raw_f_mps: Vec<Vector3<f64>>,
+    /// Velocity after the linear drift correction (eq. 6.7), m/s.
+    pub vel_f_mps: Vec<Vector3<f64>>,
+    /// Position from the stride start, m.
+    pub pos_f_m: Vec<Vector3<f64>>,
+}
+
+/// One stride's slice of the traces.
+#[derive(Debug, Clone, Copy)]
+pub struct StrideTrace<'a> {
+    pub free_acc_f_mps2: &'a [Vector3<f64>],
+    pub free_acc_smooth_f_mps2: &'a [Vector3<f64>],
+    pub vel_raw_f_mps: &'a [Vector3<f64>],
+    pub vel_f_mps: &'a [Vector3<f64>],
+    pub pos_f_m: &'a [Vector3<f64>],
+}
+
+impl Traces {
+    /// Stride `k`'s traces (sample `i` of the slice is recording sample `stride.start + i`).
+    pub fn stride(&self, k: usize) -> Option<StrideTrace<'_>> {
+        let (a, b) = (*self.offsets.get(k)?, *self.offsets.get(k + 1)?);
+        Some(StrideTrace {
+            free_acc_f_mps2: &self.free_acc_f_mps2[a..b],
+            free_acc_smooth_f_mps2: &self.free_acc_smooth_f_mps2[a..b],
+            vel_raw_f_mps: &self.vel_raw_f_mps[a..b],
+            vel_f_mps: &self.vel_f_mps[a..b],
+            pos_f_m: &self.pos_f_m[a..b],
+        })
+    }
+}
+
+/// Everything the estimator computed for one trial.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    pub side: Side,
+    pub rate_hz: f64,
+    /// Sample times, s since the first sample.
+    pub time_s: Vec<f64>,
+    pub stance: StanceDetection,
+    pub strides: Vec<Stride>,
+    pub traces: Traces,
+    /// Sensor-to-foot rotation used.
+    pub sensor_to_foot: SensorToFoot,
+}
+
+/// Inputs of one estimator run, borrowed.
+#[derive(Debug, Clone, Copy)]
+pub struct EstimateInput<'a> {
+    pub signals: &'a InertialSignals,
+    pub sensor_to_foot: &'a SensorToFoot,
+    pub side: Side,
+    pub params: &'a Params,
+}
+
+/// Convenience: estimate with the arguments spelled out.
+pub fn run(signals: &InertialSignals, sensor_to_foot: &SensorToFoot, side: Side, params: &Params) -> Result<Estimate> {
+    estimate(EstimateInput { signals, sensor_to_foot, side, params })
+}
+
+/// Fix the forward sign of a calibration on walking data: if most strides end behind the foot (x < 0
+/// in F), the mount is turned by 180° about z. Returns the (possibly turned) calibration.
+///
+/// This is how the dynamic calibration's PCA axis, which has no sign, is oriented: the foot walks forward.
+pub fn resolve_forward(signals: &InertialSignals, cal: &SensorToFoot, side: Side, params: &Params) -> Result<SensorToFoot> {
+    let mut p = params.clone();
+    p.method = crate::params::Method::Trajectory;
+    let e = run(signals, cal, side, &p)?;
+    let mut xs: Vec<f64> = e.strides.iter().map(|s| s.end_pos_f_m.x).collect();
+    if xs.is_empty() {
+        return Ok(cal.clone());
+    }
+    xs.sort_by(f64::total_cmp);
+    Ok(if xs[xs.len() / 2] < 0.0 { cal.turned_half() } else { cal.clone() })
+}

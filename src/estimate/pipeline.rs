@@ -1,0 +1,212 @@
+//! The estimator itself. One pass over the recording, no allocation per sample beyond the traces.
+
+use super::{Estimate, EstimateInput, Stride, StrideFlag, Traces};
+use crate::error::{Error, Result};
+use crate::signal::window::hanning;
+use crate::stance::{self, Stance};
+use nalgebra::{Rotation3, Vector3};
+
+/// Run the whole estimator (thesis §6.1–6.3) on one trial.
+///
+/// Frames: the specific force `a_S` is rotated into the local frame by the file's orientation `q_LS`
+/// and the calibration `R_FS` (`R_LF(t) = R_LS(t)·R_FS⁻¹`, the foot's orientation in L); at each stride
+/// start the heading reset rotates L about z so that the foot's x axis points along x: that is the
+/// foot-flat frame F of the stride (`R_F,L = Rz(−ψ₀)`). With `heading_reset = false`, ψ₀ of the first
+/// stride is used for every stride, so heading drift of the orientation output is not removed.
+pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
+    let EstimateInput { signals: sig, sensor_to_foot, side, params } = input;
+    params.validate()?;
+    let n = sig.len();
+    if n < 2 || sig.acc_s_mps2.len() != n || sig.gyr_s_radps.len() != n || sig.quat_ls.len() != n {
+        return Err(Error::CannotEstimate(format!(
+            "inconsistent signal lengths (time {}, acc {}, gyr {}, quat {})",
+            n,
+            sig.acc_s_mps2.len(),
+            sig.gyr_s_radps.len(),
+            sig.quat_ls.len()
+        )));
+    }
+    let rate = sig.rate_hz;
+    let counts = params.samples(rate);
+    let det = stance::detect(&sig.acc_s_mps2, &sig.gyr_s_radps, &sig.valid, rate, params);
+
+    // Foot-in-L rotation per sample is needed only inside strides; the specific force in L is
+    // computed once per sample: f_L = R_LS · a_S. The foot's x axis in L at stride starts comes from
+    // R_LS · R_SF · e_x.
+    let r_sf = sensor_to_foot.r_fs.inverse();
+    let foot_x_in_s = r_sf * Vector3::x();
+    let heading_at = |i: usize| -> f64 {
+        let x_l = sig.quat_ls[i] * foot_x_in_s;
+        x_l.y.atan2(x_l.x)
+    };
+    let f_l: Vec<Vector3<f64>> = sig.quat_ls.iter().zip(&sig.acc_s_mps2).map(|(q, a)| q * a).collect();
+
+    let stances = &det.stances;
+    let n_strides = stances.len().saturating_sub(1);
+    let mut strides = Vec::with_capacity(n_strides);
+    let total: usize = stances.windows(2).map(|w| w[1].mid + 1 - w[0].mid).sum();
+    let mut tr = Traces {
+        offsets: Vec::with_capacity(n_strides + 1),
+        free_acc_f_mps2: Vec::with_capacity(total),
+        free_acc_smooth_f_mps2: Vec::with_capacity(total),
+        vel_raw_f_mps: Vec::with_capacity(total),
+        vel_f_mps: Vec::with_capacity(total),
+        pos_f_m: Vec::with_capacity(total),
+    };
+    tr.offsets.push(0);
+    let win = hanning(counts.hanning_len);
+    let g = params.trajectory.gravity_mps2;
+    let dt = 1.0 / rate;
+    let psi_first = stances.first().map(|s| heading_at(s.mid)).unwrap_or(0.0);
+    let durations: Vec<f64> = stances.windows(2).map(|w| sig.time_s[w[1].mid] - sig.time_s[w[0].mid]).collect();
+    let sgn = side.sign();
+
+    for (k, w) in stances.windows(2).enumerate() {
+        let (s0, s1): (&Stance, &Stance) = (&w[0], &w[1]);
+        let (a, b) = (s0.mid, s1.mid);
+        let psi = if params.heading_reset { heading_at(a) } else { psi_first };
+        let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
+        let base = tr.free_acc_f_mps2.len();
+        // Free acceleration in F.
+        for f in &f_l[a..=b] {
+            let mut af = r_fl * f;
+            af.z -= g;
+            tr.free_acc_f_mps2.push(af);
+        }
+        let m = b + 1 - a;
+        // Velocity from rest (trapezoidal), eq. 6.5, then linear drift removal eq. 6.6–6.7.
+        let mut v = Vector3::zeros();
+        tr.vel_raw_f_mps.push(v);
+        for i in 1..m {
+            v += (tr.free_acc_f_mps2[base + i - 1] + tr.free_acc_f_mps2[base + i]) * (0.5 * dt);
+            tr.vel_raw_f_mps.push(v);
+        }
+        let v0 = tr.vel_raw_f_mps[base];
+        let vd = (tr.vel_raw_f_mps[base + m - 1] - v0) / (m - 1).max(1) as f64;
+        let mut p = Vector3::zeros();
+        let mut prev = Vector3::zeros();
+        for i in 0..m {
+            let vc = tr.vel_raw_f_mps[base + i] - v0 - vd * i as f64;
+            if i > 0 {
+                p += (prev + vc) * (0.5 * dt);
+            }
+            prev = vc;
+            tr.vel_f_mps.push(vc);
+            tr.pos_f_m.push(p);
+        }
+        // Hanning-smoothed free acceleration over the stride (edge-renormalised).
+        smooth_vectors(&tr.free_acc_f_mps2[base..base + m], &win, &mut tr.free_acc_smooth_f_mps2);
+
+        // PDP: swing = samples between the two stances; second half; strongest deceleration along x.
+        let swing_lo = s0.end.max(a) + 1;
+        let swing_hi = s1.start.min(b); // exclusive
+        let mut flags = Vec::new();
+        let (mut pdp_sample, mut pdp_acc, mut fpa_pdp) = (None, None, None);
+        if params.method.pdp() {
+            if swing_hi > swing_lo + 1 {
+                let half_lo = swing_lo + (swing_hi - swing_lo) / 2;
+                let mut best: Option<(usize, f64)> = None;
+                for i in half_lo..swing_hi {
+                    if det.in_stance(i) {
+                        continue;
+                    }
+                    let ax = tr.free_acc_smooth_f_mps2[base + i - a].x;
+                    if best.is_none_or(|(_, bx)| ax < bx) {
+                        best = Some((i, ax));
+                    }
+                }
+                if let Some((i, _)) = best {
+                    let acc = tr.free_acc_smooth_f_mps2[base + i - a];
+                    if acc.x.abs() > 1e-9 {
+                        pdp_sample = Some(i);
+                        pdp_acc = Some(acc);
+                        fpa_pdp = Some((sgn * acc.y / acc.x).atan().to_degrees());
+                    }
+                }
+            }
+            if fpa_pdp.is_none() {
+                flags.push(StrideFlag::NoPdp);
+            }
+        }
+        let end = tr.pos_f_m[base + m - 1];
+        let len = (end.x * end.x + end.y * end.y).sqrt();
+        let fpa_traj = if params.method.trajectory() {
+            if len >= 0.1 {
+                Some((sgn * end.y).atan2(end.x).to_degrees())
+            } else {
+                flags.push(StrideFlag::NoDisplacement);
+                None
+            }
+        } else {
+            None
+        };
+        if s1.split_from_previous || s0.split_from_previous && k == 0 {
+            flags.push(StrideFlag::SplitStance);
+        }
+        // Neighbour-relative duration check: median of up to 2 strides either side.
+        let lo = k.saturating_sub(2);
+        let hi = (k + 3).min(durations.len());
+        let mut nb: Vec<f64> = (lo..hi).filter(|&j| j != k).map(|j| durations[j]).collect();
+        if !nb.is_empty() {
+            nb.sort_by(f64::total_cmp);
+            let med = nb[nb.len() / 2];
+            let r = params.stance.stride_duration_ratio;
+            if durations[k] < med / r {
+                flags.push(StrideFlag::Short);
+            } else if durations[k] > med * r {
+                flags.push(StrideFlag::Long);
+            }
+        }
+        if sig.gaps.iter().any(|gp| gp.before_index >= a && gp.before_index < b) {
+            flags.push(StrideFlag::AcrossGap);
+        }
+        if sig.valid[a..=b].iter().any(|v| !v) {
+            flags.push(StrideFlag::InvalidSamples);
+        }
+        flags.sort();
+        flags.dedup();
+        strides.push(Stride {
+            index: k,
+            start: a,
+            end: b,
+            t_start_s: sig.time_s[a],
+            t_end_s: sig.time_s[b],
+            fpa_pdp_deg: fpa_pdp,
+            fpa_traj_deg: fpa_traj,
+            pdp_sample,
+            pdp_acc_f_mps2: pdp_acc,
+            end_pos_f_m: end,
+            stride_length_m: len,
+            heading_l_deg: psi.to_degrees(),
+            flags,
+        });
+        tr.offsets.push(tr.free_acc_f_mps2.len());
+    }
+    Ok(Estimate {
+        side,
+        rate_hz: rate,
+        time_s: sig.time_s.clone(),
+        stance: det,
+        strides,
+        traces: tr,
+        sensor_to_foot: sensor_to_foot.clone(),
+    })
+}
+
+/// Weighted centred smoothing of 3-vectors, edges renormalised; appends to `out`.
+fn smooth_vectors(x: &[Vector3<f64>], w: &[f64], out: &mut Vec<Vector3<f64>>) {
+    let n = x.len();
+    let h = w.len() / 2;
+    for i in 0..n {
+        let lo = i.saturating_sub(h);
+        let hi = (i + h).min(n - 1);
+        let mut acc = Vector3::zeros();
+        let mut ws = 0.0;
+        for (j, xj) in x.iter().enumerate().take(hi + 1).skip(lo) {
+            let wj = w[j + h - i];
+            acc += xj * wj;
+            ws += wj;
+        }
+        out.push(if ws > 0.0 { acc / ws } else { x[i] });
+    }
+}

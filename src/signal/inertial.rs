@@ -1,0 +1,143 @@
+//! Inertial signals in the sensor frame S, derived from what the file holds (thesis eq. 6.3–6.4).
+
+use crate::error::{Error, Result};
+use crate::model::{Gap, ImuRecording};
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// Per-sample inputs of the estimator, all the same length.
+#[derive(Debug, Clone, Default)]
+pub struct InertialSignals {
+    /// s since the first sample.
+    pub time_s: Vec<f64>,
+    /// Sample rate, Hz.
+    pub rate_hz: f64,
+    /// Specific force, sensor frame S, m/s².
+    pub acc_s_mps2: Vec<Vector3<f64>>,
+    /// Angular rate, sensor frame S, rad/s.
+    pub gyr_s_radps: Vec<Vector3<f64>>,
+    /// Orientation of S in the local frame L (`q_LS`).
+    pub quat_ls: Vec<UnitQuaternion<f64>>,
+    /// Device validity flag per sample.
+    pub valid: Vec<bool>,
+    pub gaps: Vec<Gap>,
+}
+
+impl InertialSignals {
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+}
+
+/// Angular rate from a DOT orientation increment over `dt_s`: ω = 2·vec(dq)/dt (eq. 6.4), rad/s.
+pub fn gyr_from_dq(dq: &UnitQuaternion<f64>, dt_s: f64) -> Vector3<f64> {
+    // Sign-canonicalise so w ≥ 0 (q and −q are the same rotation).
+    let q = dq.quaternion();
+    let s = if q.w < 0.0 { -1.0 } else { 1.0 };
+    q.imag() * (2.0 * s / dt_s)
+}
+
+/// Derive the estimator inputs from a recording: `Acc`/`Gyr` columns where present, else `dv`/`dq`
+/// (a = dv/dt, ω = 2·vec(dq)/dt with dt = 1/rate). Needs an orientation (`Quat_*`).
+pub fn from_recording(rec: &ImuRecording) -> Result<InertialSignals> {
+    let n = rec.len();
+    if n < 2 {
+        return Err(Error::CannotEstimate(format!(
+            "{}: the recording has {n} sample(s)",
+            rec.source.path.display()
+        )));
+    }
+    let rate = rec.sample_rate_hz;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(Error::CannotEstimate(format!(
+            "{}: no valid sample rate",
+            rec.source.path.display()
+        )));
+    }
+    let dt = 1.0 / rate;
+    let (acc, gyr) = match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
+        (Some(a), Some(g), _, _) => (a.clone(), g.clone()),
+        (_, _, Some(dv), Some(dq)) => (
+            dv.iter().map(|v| v / dt).collect(),
+            dq.iter().map(|q| gyr_from_dq(q, dt)).collect(),
+        ),
+        _ => {
+            return Err(Error::CannotEstimate(format!(
+                "{}: needs dv/dq or Acc/Gyr (this file has {})",
+                rec.source.path.display(),
+                describe_content(rec)
+            )))
+        }
+    };
+    let quat = match &rec.quat_ls {
+        Some(q) => q.clone(),
+        None => {
+            return Err(Error::CannotEstimate(format!(
+                "{}: no orientation (Quat_*) in the file; use an orientation source (--orientation strapdown|vqf)",
+                rec.source.path.display()
+            )))
+        }
+    };
+    Ok(InertialSignals {
+        time_s: rec.time_s.clone(),
+        rate_hz: rate,
+        acc_s_mps2: acc,
+        gyr_s_radps: gyr,
+        quat_ls: quat,
+        valid: if rec.valid.len() == n { rec.valid.clone() } else { vec![true; n] },
+        gaps: rec.gaps.clone(),
+    })
+}
+
+/// What data columns a recording has, in words.
+pub fn describe_content(rec: &ImuRecording) -> String {
+    let mut v = Vec::new();
+    if rec.quat_ls.is_some() {
+        v.push("quaternion");
+    }
+    if rec.euler_deg.is_some() {
+        v.push("Euler angles");
+    }
+    if rec.dq.is_some() {
+        v.push("dq");
+    }
+    if rec.dv_mps.is_some() {
+        v.push("dv");
+    }
+    if rec.acc_s_mps2.is_some() {
+        v.push("Acc");
+    }
+    if rec.gyr_s_radps.is_some() {
+        v.push("Gyr");
+    }
+    if rec.free_acc_l_mps2.is_some() {
+        v.push("FreeAcc");
+    }
+    if rec.mag_s.is_some() {
+        v.push("Mag");
+    }
+    if v.is_empty() {
+        "no data columns".into()
+    } else {
+        v.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dq_to_rate_hand_case() {
+        // 90 deg/s about z for 1/60 s: dq = rotation of 1.5° about z.
+        let dt = 1.0 / 60.0;
+        let w = 90f64.to_radians();
+        let dq = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), w * dt);
+        let g = gyr_from_dq(&dq, dt);
+        assert!((g.z - w).abs() < 1e-4 * w, "{g}");
+        let neg = UnitQuaternion::new_unchecked(-*dq.quaternion());
+        assert!((gyr_from_dq(&neg, dt) - g).norm() < 1e-12);
+    }
+}

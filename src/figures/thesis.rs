@@ -1,0 +1,1 @@
+//! Builders of the thesis's figures from validation results.

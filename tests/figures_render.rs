@@ -21,7 +21,14 @@ fn sample_figure() -> Figure {
         })
         .collect();
     b.series.push(Series::boxes("PDP − optical", Rgb::LIGHT_BLUE, 0.3, boxes));
-    Figure { title: "Renderer self-test −30…45°".into(), footer: "params 0123456789abcdef".into(), width_px: 1400, height_px: 600, columns: 2, panels: vec![a, b] }
+    Figure {
+        title: "Renderer self-test −30…45°".into(),
+        footer: "params 0123456789abcdef".into(),
+        width_px: 1400,
+        height_px: 600,
+        columns: 2,
+        panels: vec![a, b],
+    }
 }
 
 #[test]
@@ -48,7 +55,11 @@ fn renders_svg_and_png_without_overwriting() {
     assert!(figures::render(&fig, &svg, Format::Svg, false).is_err());
     figures::render(&fig, &png, Format::Png, true).unwrap();
     // no temporary files left behind
-    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with(".fpalab-fig")).collect();
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".fpalab-fig"))
+        .collect();
     assert!(left.is_empty());
     assert_eq!(Format::from_path(&png), Some(Format::Png));
 }

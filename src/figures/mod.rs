@@ -97,7 +97,13 @@ pub struct Series {
 
 impl Series {
     pub fn line(label: impl Into<String>, color: Rgb, points: Vec<[f64; 2]>) -> Series {
-        Series { label: label.into(), color, mark: Mark::Line { width_px: 2, dashed: false }, points, boxes: Vec::new() }
+        Series {
+            label: label.into(),
+            color,
+            mark: Mark::Line { width_px: 2, dashed: false },
+            points,
+            boxes: Vec::new(),
+        }
     }
     pub fn dashed(label: impl Into<String>, color: Rgb, points: Vec<[f64; 2]>) -> Series {
         Series { label: label.into(), color, mark: Mark::Line { width_px: 2, dashed: true }, points, boxes: Vec::new() }
@@ -187,7 +193,14 @@ pub struct Figure {
 impl Figure {
     /// A one-panel figure, 1000 × 650 px.
     pub fn single(title: impl Into<String>, panel: Panel) -> Figure {
-        Figure { title: title.into(), footer: String::new(), width_px: 1000, height_px: 650, columns: 1, panels: vec![panel] }
+        Figure {
+            title: title.into(),
+            footer: String::new(),
+            width_px: 1000,
+            height_px: 650,
+            columns: 1,
+            panels: vec![panel],
+        }
     }
     pub fn with_footer(mut self, footer: impl Into<String>) -> Figure {
         self.footer = footer.into();

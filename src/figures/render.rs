@@ -110,11 +110,7 @@ fn draw_figure<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) 
             .draw(&Text::new(fig.footer.clone(), (10, 6), font(13.0).color(&RGBColor(90, 90, 90))))
             .map_err(draw_err)?;
     }
-    let body = if fig.title.is_empty() {
-        main
-    } else {
-        main.titled(&fig.title, font(24.0)).map_err(draw_err)?
-    };
+    let body = if fig.title.is_empty() { main } else { main.titled(&fig.title, font(24.0)).map_err(draw_err)? };
     let n = fig.panels.len().max(1);
     let cols = fig.columns.clamp(1, n);
     let rows = n.div_ceil(cols);
@@ -161,7 +157,13 @@ fn extent(p: &Panel) -> ([f64; 2], [f64; 2]) {
         let span = if hi > lo { hi - lo } else { lo.abs().max(1.0) };
         [lo - 0.05 * span, hi + 0.05 * span]
     };
-    let xr = p.x_range.unwrap_or_else(|| if p.x_categories.is_empty() { range(&xs) } else { [-0.6, p.x_categories.len() as f64 - 0.4] });
+    let xr = p.x_range.unwrap_or_else(|| {
+        if p.x_categories.is_empty() {
+            range(&xs)
+        } else {
+            [-0.6, p.x_categories.len() as f64 - 0.4]
+        }
+    });
     let mut yr = p.y_range.unwrap_or_else(|| range(&ys));
     // room for the notes and legend at the top
     if p.y_range.is_none() && (!p.notes.is_empty() || p.legend != Legend::None) {
@@ -222,14 +224,16 @@ fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> R
         match s.mark {
             Mark::Line { width_px, dashed } => {
                 let style = c.stroke_width(width_px);
-                let pts: Vec<(f64, f64)> = s.points.iter().filter(|p| p[0].is_finite() && p[1].is_finite()).map(|p| (p[0], p[1])).collect();
+                let pts: Vec<(f64, f64)> =
+                    s.points.iter().filter(|p| p[0].is_finite() && p[1].is_finite()).map(|p| (p[0], p[1])).collect();
                 let a = if dashed {
                     chart.draw_series(DashedLineSeries::new(pts, 8, 5, style)).map_err(draw_err)?
                 } else {
                     chart.draw_series(LineSeries::new(pts, style)).map_err(draw_err)?
                 };
                 if !s.label.is_empty() {
-                    a.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(3)));
+                    a.label(s.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(3)));
                 }
             }
             Mark::Points { radius_px, filled } => {
@@ -252,8 +256,12 @@ fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> R
                 let mut first = true;
                 for (x, b) in &s.boxes {
                     let (x0, x1) = (x - half_width, x + half_width);
-                    chart.draw_series(std::iter::once(Rectangle::new([(x0, b.q1), (x1, b.q3)], fill))).map_err(draw_err)?;
-                    chart.draw_series(std::iter::once(Rectangle::new([(x0, b.q1), (x1, b.q3)], stroke))).map_err(draw_err)?;
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new([(x0, b.q1), (x1, b.q3)], fill)))
+                        .map_err(draw_err)?;
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new([(x0, b.q1), (x1, b.q3)], stroke)))
+                        .map_err(draw_err)?;
                     let lines = vec![
                         vec![(x0, b.median), (x1, b.median)],
                         vec![(*x, b.q3), (*x, b.whisker_high)],
@@ -266,7 +274,8 @@ fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> R
                         .draw_series(b.outliers.iter().map(|o| Circle::new((*x, *o), 3, c.stroke_width(1))))
                         .map_err(draw_err)?;
                     if first && !s.label.is_empty() {
-                        a.label(s.label.clone()).legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], c.mix(0.5).filled()));
+                        a.label(s.label.clone())
+                            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], c.mix(0.5).filled()));
                         first = false;
                     }
                 }
@@ -311,7 +320,11 @@ fn to_area<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: (i32, i32)) -> 
 }
 
 fn draw_hline<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     hl: &HLine,
     xr: [f64; 2],
 ) -> Result<()> {

@@ -351,7 +351,7 @@ mod tests {
         let fl = filtfilt(&tf, &l);
         close(&fl, &l, 2e-3); // scipy: max 1.17e-3
         close(&fl[20..60], &l[20..60], 1e-4); // scipy: 5.8e-5
-        // short runs do not panic
+                                              // short runs do not panic
         assert_eq!(filtfilt(&tf, &[1.0]), vec![1.0]);
         assert_eq!(filtfilt(&tf, &[1.0, 1.0, 1.0]).len(), 3);
     }

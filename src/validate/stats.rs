@@ -77,7 +77,7 @@ pub fn one_sample_t(d: &[f64]) -> Option<TTest> {
     }
     let m = mean(d);
     let s = sd(d);
-    if !(s > 0.0) {
+    if s.is_nan() || s <= 0.0 {
         return None;
     }
     let t = m / (s / (n as f64).sqrt());
@@ -132,7 +132,7 @@ pub fn rm_anova(rows: &[Vec<f64>]) -> Option<RmAnova> {
     let ss_e = ss_total - ss_c - ss_s;
     let df1 = (k - 1) as f64;
     let df2 = ((k - 1) * (n - 1)) as f64;
-    if !(ss_e > 0.0) {
+    if ss_e.is_nan() || ss_e <= 0.0 {
         return None;
     }
     let f = (ss_c / df1) / (ss_e / df2);
@@ -194,7 +194,7 @@ pub fn linear_fit(x: &[f64], y: &[f64]) -> Option<LinearFit> {
     let sxx: f64 = x.iter().map(|v| (v - mx).powi(2)).sum();
     let syy: f64 = y.iter().map(|v| (v - my).powi(2)).sum();
     let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    if !(sxx > 0.0) {
+    if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let slope = sxy / sxx;

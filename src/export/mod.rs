@@ -28,3 +28,4 @@ pub fn write_file(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()> {
         write_new(path, bytes)
     }
 }
+pub mod steps;

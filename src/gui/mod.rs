@@ -1,8 +1,595 @@
 //! The fpalab workbench (egui/eframe): a thin layer of views over the library. The only module that imports egui.
+//!
+//! - [`state`]: the app state and the [`state::Command`]s that change it (pure, tested without a UI);
+//! - [`load`]: reading sessions, cohorts and files off the UI thread;
+//! - one file per view: [`views`] (signals, per-step, inspector), [`traj3d`], [`stats`] (statistics, drift);
+//! - [`params_ui`] with [`param_spec`], the table of every numeric parameter.
+//!
+//! [`Workbench::ui`] draws one frame; the eframe app and the kittest tests both call it.
 
-use std::path::PathBuf;
+pub mod decimate;
+pub mod demo;
+pub mod load;
+pub mod param_spec;
+pub mod params_ui;
+pub mod state;
+pub mod stats;
+pub mod traj3d;
+pub mod views;
 
-/// Open the workbench on `path`.
-pub fn run(_path: PathBuf) -> anyhow::Result<()> {
-    anyhow::bail!("the workbench is not implemented yet")
+use state::{AppState, Command, Message, Source, View};
+use std::path::{Path, PathBuf};
+
+/// Open the workbench on `path` (a session, cohort or IMU file; the demo if it does not exist).
+pub fn run(path: PathBuf) -> anyhow::Result<()> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default().with_inner_size([1400.0, 900.0]).with_drag_and_drop(true),
+        persist_window: true,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "fpalab",
+        options,
+        Box::new(move |cc| {
+            let persisted: Persisted =
+                cc.storage.and_then(|s| eframe::get_value(s, eframe::APP_KEY)).unwrap_or_default();
+            let mut app = Workbench::new(persisted);
+            app.dialogs = true;
+            let ctx = cc.egui_ctx.clone();
+            app.repaint = Some(std::sync::Arc::new(move || ctx.request_repaint()));
+            if path.exists() {
+                app.open(load::Request::Path(path));
+            } else {
+                app.send(Command::Notify(Message::info(format!(
+                    "{} does not exist; showing the synthetic demo instead",
+                    path.display()
+                ))));
+                app.open(load::Request::Demo { duration_s: 120.0 });
+            }
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot start the window: {e}"))
+}
+
+/// What eframe persists between runs (`#[serde(default)]` so old saves still load).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Persisted {
+    pub recent: Vec<PathBuf>,
+    pub view: View,
+    pub params_path: Option<PathBuf>,
+    pub dark: Option<bool>,
+    pub view3d: traj3d::View3d,
+}
+
+/// A write waiting for the user's "overwrite?" answer.
+#[derive(Debug, Clone)]
+struct PendingWrite {
+    path: PathBuf,
+    bytes: Vec<u8>,
+    then: Option<Command>,
+}
+
+/// The workbench: state, background jobs and per-view UI state.
+pub struct Workbench {
+    pub state: AppState,
+    job: Option<load::Job>,
+    pub stats: stats::StatsCache,
+    pub view3d: traj3d::View3d,
+    /// Folder exports go to without a dialog (tests set it; the app asks with a dialog when `None`).
+    pub export_dir: Option<PathBuf>,
+    /// Use native file dialogs (never in tests).
+    pub dialogs: bool,
+    pending_write: Option<PendingWrite>,
+    /// Wakes the UI thread when a background job finishes.
+    repaint: Option<std::sync::Arc<dyn Fn() + Send + Sync>>,
+    dark: Option<bool>,
+    /// Duration of the last `ui` call, ms (shown in the status bar).
+    pub last_frame_ms: f64,
+    title_sent: String,
+}
+
+impl Workbench {
+    /// A workbench with nothing loaded.
+    pub fn new(p: Persisted) -> Self {
+        let mut state = AppState { recent: p.recent, view: p.view, ..Default::default() };
+        if let Some(path) = p.params_path.filter(|p| p.exists()) {
+            if let Ok(params) = crate::Params::load(&path) {
+                state.params = params.clone();
+                state.saved_params = params;
+                state.params_path = Some(path);
+            }
+        }
+        Workbench {
+            state,
+            job: None,
+            stats: Default::default(),
+            view3d: p.view3d,
+            export_dir: None,
+            dialogs: false,
+            pending_write: None,
+            repaint: None,
+            dark: p.dark,
+            last_frame_ms: 0.0,
+            title_sent: String::new(),
+        }
+    }
+
+    /// The persisted part of the state.
+    pub fn persisted(&self) -> Persisted {
+        Persisted {
+            recent: self.state.recent.clone(),
+            view: self.state.view,
+            params_path: self.state.params_path.clone(),
+            dark: self.dark,
+            view3d: self.view3d.clone(),
+        }
+    }
+
+    /// Apply a command and run what it asks for (estimator within the frame, statistics in the background).
+    pub fn send(&mut self, cmd: Command) {
+        let effect = state::apply(&mut self.state, cmd);
+        if effect.recompute {
+            state::recompute(&mut self.state);
+        }
+        if effect.recompute || effect.revalidate {
+            let wake = self.waker();
+            self.stats.start(&self.state, wake);
+        }
+    }
+
+    fn waker(&self) -> impl Fn() + Send + 'static {
+        let r = self.repaint.clone();
+        move || {
+            if let Some(r) = &r {
+                r()
+            }
+        }
+    }
+
+    /// Start loading in the background (replaces a running load).
+    pub fn open(&mut self, req: load::Request) {
+        let wake = self.waker();
+        self.job = Some(load::Job::spawn(req, wake));
+    }
+
+    /// Wait for the running load to finish (tests and benches; the UI polls instead).
+    pub fn wait_for_load(&mut self) {
+        while let Some(job) = &self.job {
+            if let Some(r) = job.poll() {
+                self.job = None;
+                self.finish_load(r);
+            } else {
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+        }
+    }
+
+    /// Is a load or a background statistics job running?
+    pub fn busy(&self) -> bool {
+        self.job.is_some() || self.stats.job.is_some()
+    }
+
+    fn finish_load(&mut self, r: Result<Command, String>) {
+        match r {
+            Ok(cmd) => self.send(cmd),
+            Err(e) => self.send(Command::Notify(Message::error(e))),
+        }
+    }
+
+    fn poll_jobs(&mut self, ctx: &egui::Context) {
+        if let Some(job) = &self.job {
+            match job.poll() {
+                Some(r) => {
+                    self.job = None;
+                    self.finish_load(r);
+                }
+                None => ctx.request_repaint_after(std::time::Duration::from_millis(100)),
+            }
+        }
+        if self.stats.poll() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+    }
+
+    /// One frame of the whole workbench.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let t0 = std::time::Instant::now();
+        let ctx = ui.ctx().clone();
+        if let Some(dark) = self.dark {
+            ctx.set_theme(if dark { egui::Theme::Dark } else { egui::Theme::Light });
+        }
+        self.poll_jobs(&ctx);
+        let mut out = Vec::new();
+        self.shortcuts(ui, &mut out);
+        self.dropped_files(ui);
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui, &mut out));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui, &mut out));
+        egui::Panel::left("side").default_size(390.0).resizable(true).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                self.tree_ui(ui);
+                ui.separator();
+                params_ui::params_ui(ui, &self.state, &mut out);
+                ui.separator();
+                self.params_file_ui(ui, &mut out);
+            });
+        });
+        egui::CentralPanel::default().show(ui, |ui| {
+            ui.horizontal(|ui| {
+                for v in View::ALL {
+                    if ui.selectable_label(self.state.view == v, v.label()).clicked() {
+                        out.push(Command::SetView(v));
+                    }
+                }
+            });
+            ui.separator();
+            match self.state.view {
+                View::Signals => views::signals_ui(ui, &self.state, &mut out),
+                View::Steps => views::steps_ui(ui, &self.state, &mut out),
+                View::Inspector => views::inspector_ui(ui, &self.state, &mut out),
+                View::Trajectories => traj3d::traj3d_ui(ui, &self.state, &mut self.view3d, &mut out),
+                View::Drift => stats::drift_ui(ui, &self.state),
+                View::Statistics => stats::stats_ui(ui, &self.state, &self.stats),
+            }
+        });
+        self.overwrite_modal_ui(&ctx);
+        for c in out {
+            self.send(c);
+        }
+        let title = state::title(&self.state);
+        if title != self.title_sent {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title_sent = title;
+        }
+        self.last_frame_ms = t0.elapsed().as_secs_f64() * 1e3;
+    }
+
+    fn shortcuts(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+        let typing = ui.memory(|m| m.focused().is_some());
+        let (next, prev, open, save, export) = ui.input_mut(|i| {
+            let cmd = egui::Modifiers::COMMAND;
+            (
+                !typing && (i.key_pressed(egui::Key::ArrowRight) || i.key_pressed(egui::Key::N)),
+                !typing && (i.key_pressed(egui::Key::ArrowLeft) || i.key_pressed(egui::Key::P)),
+                i.consume_key(cmd, egui::Key::O),
+                i.consume_key(cmd, egui::Key::S),
+                i.consume_key(cmd, egui::Key::E),
+            )
+        });
+        if next {
+            out.push(Command::SelectNext);
+        }
+        if prev {
+            out.push(Command::SelectPrev);
+        }
+        if open {
+            self.open_dialog(false);
+        }
+        if save {
+            self.save_params(false);
+        }
+        if export {
+            self.export_steps();
+        }
+    }
+
+    fn dropped_files(&mut self, ui: &egui::Ui) {
+        let dropped: Vec<PathBuf> = ui.input(|i| i.raw.dropped_files.iter().map(|f| f.path().to_path_buf()).collect());
+        if let Some(p) = dropped.into_iter().next() {
+            self.open(load::Request::Path(p));
+        }
+    }
+
+    fn open_dialog(&mut self, folder: bool) {
+        if !self.dialogs {
+            return;
+        }
+        let d = rfd::FileDialog::new().set_title(if folder {
+            "Open a session or cohort folder"
+        } else {
+            "Open an IMU file or session.toml"
+        });
+        let picked = if folder { d.pick_folder() } else { d.pick_file() };
+        if let Some(p) = picked {
+            self.open(load::Request::Path(p));
+        }
+    }
+
+    fn menu_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open file…  (Ctrl+O)").clicked() {
+                    self.open_dialog(false);
+                }
+                if ui.button("Open folder…").clicked() {
+                    self.open_dialog(true);
+                }
+                ui.menu_button("Recent", |ui| {
+                    if self.state.recent.is_empty() {
+                        ui.weak("nothing yet");
+                    }
+                    for p in self.state.recent.clone() {
+                        if ui.button(p.display().to_string()).clicked() {
+                            self.open(load::Request::Path(p));
+                        }
+                    }
+                });
+                if ui.button("Open demo (synthetic, 2 min)").clicked() {
+                    self.open(load::Request::Demo { duration_s: 120.0 });
+                }
+                if ui.button("Open demo (synthetic, 10 min)").clicked() {
+                    self.open(load::Request::Demo { duration_s: 600.0 });
+                }
+                ui.separator();
+                if ui.button("Load parameters…").clicked() {
+                    self.load_params_dialog();
+                }
+                if ui.button("Save parameters  (Ctrl+S)").clicked() {
+                    self.save_params(false);
+                }
+                if ui.button("Save parameters as…").clicked() {
+                    self.save_params(true);
+                }
+                ui.separator();
+                if ui.button("Export step table CSV  (Ctrl+E)").clicked() {
+                    self.export_steps();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                for v in View::ALL {
+                    if ui.button(v.label()).clicked() {
+                        out.push(Command::SetView(v));
+                    }
+                }
+                ui.separator();
+                let dark = self.dark.unwrap_or(ui.visuals().dark_mode);
+                if ui.button(if dark { "Light theme" } else { "Dark theme" }).clicked() {
+                    self.dark = Some(!dark);
+                }
+            });
+            if ui.button("Export step table").clicked() {
+                self.export_steps();
+            }
+        });
+    }
+
+    fn status_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+        ui.horizontal(|ui| {
+            if let Some(job) = &self.job {
+                ui.spinner();
+                ui.add(egui::ProgressBar::new(job.progress.fraction()).desired_width(160.0).text(job.progress.stage()));
+                ui.label(format!("loading {}", job.what));
+            }
+            if self.stats.job.is_some() {
+                ui.spinner();
+                ui.label(egui::RichText::new("recomputing").color(ui.visuals().warn_fg_color));
+            }
+            let n = state::stride_count(&self.state);
+            ui.label(format!("strides: {n}"));
+            ui.separator();
+            ui.label(format!("estimator {:.2} ms · frame {:.1} ms", self.state.results.compute_ms, self.last_frame_ms));
+            if let Some(st) = state::selected_stride(&self.state) {
+                ui.separator();
+                ui.label(format!("selected stride {} ({:.2} s)", st.index, st.t_start_s));
+            }
+        });
+        let msgs = self.state.messages.clone();
+        for (i, m) in msgs.iter().enumerate().rev().take(4) {
+            ui.horizontal(|ui| {
+                if ui.small_button("x").on_hover_text("dismiss").clicked() {
+                    out.push(Command::DismissMessage(i));
+                }
+                let color = if m.error { ui.visuals().error_fg_color } else { ui.visuals().text_color() };
+                ui.colored_label(color, &m.text);
+            });
+        }
+        for w in &self.state.results.warnings {
+            ui.colored_label(ui.visuals().warn_fg_color, w);
+        }
+    }
+
+    fn tree_ui(&mut self, ui: &mut egui::Ui) {
+        let current = self.state.dataset.as_ref().map(|d| (d.participant.clone(), d.trial.clone()));
+        let mut req = None;
+        let trial_buttons = |ui: &mut egui::Ui, s: &crate::model::Session, req: &mut Option<load::Request>| {
+            for t in &s.trials {
+                let sel = current.as_ref().is_some_and(|(p, tr)| p == &s.participant && tr == &t.name);
+                let text = format!("{} ({})", t.name, t.condition.as_str());
+                if ui.selectable_label(sel, text).clicked() && !sel {
+                    *req = Some(load::Request::Trial { session: Box::new(s.clone()), trial: t.name.clone() });
+                }
+            }
+        };
+        match &self.state.source {
+            Source::Nothing => {
+                ui.label("Nothing open. Drop a file or folder here, or use File > Open.");
+            }
+            Source::Demo => {
+                ui.label(egui::RichText::new("Synthetic demo recording").strong());
+            }
+            Source::Single(p) => {
+                ui.label(egui::RichText::new(p.display().to_string()).strong());
+            }
+            Source::Session(s) => {
+                ui.strong(format!("Session {} ({} foot)", s.participant, s.side.as_str()));
+                trial_buttons(ui, s, &mut req);
+            }
+            Source::Cohort(c) => {
+                ui.strong(format!("Cohort {} ({} participants)", c.root.display(), c.sessions.len()));
+                for s in &c.sessions {
+                    egui::CollapsingHeader::new(format!("{} ({})", s.participant, s.side.as_str()))
+                        .default_open(current.as_ref().is_some_and(|(p, _)| p == &s.participant))
+                        .show(ui, |ui| trial_buttons(ui, s, &mut req));
+                }
+            }
+        }
+        if let Some(r) = req {
+            self.open(r);
+        }
+    }
+
+    fn params_file_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+        let _ = out;
+        ui.horizontal(|ui| {
+            if ui.button("Load TOML…").clicked() {
+                self.load_params_dialog();
+            }
+            if ui.button("Save TOML").clicked() {
+                self.save_params(false);
+            }
+            if ui.button("Save as…").clicked() {
+                self.save_params(true);
+            }
+        });
+        match &self.state.params_path {
+            Some(p) => ui.weak(format!("file: {}", p.display())),
+            None => ui.weak("not saved yet (same format as `fpalab --params FILE`)"),
+        };
+    }
+
+    fn load_params_dialog(&mut self) {
+        if !self.dialogs {
+            return;
+        }
+        if let Some(p) = rfd::FileDialog::new().add_filter("parameters", &["toml"]).pick_file() {
+            self.load_params(&p);
+        }
+    }
+
+    /// Load a parameter TOML file (errors go to the message bar).
+    pub fn load_params(&mut self, path: &Path) {
+        match crate::Params::load(path) {
+            Ok(p) => self.send(Command::ParamsLoaded { path: path.to_path_buf(), params: Box::new(p) }),
+            Err(e) => self.send(Command::Notify(Message::error(e))),
+        }
+    }
+
+    fn save_params(&mut self, ask_path: bool) {
+        let path = match (&self.state.params_path, ask_path, self.dialogs) {
+            (Some(p), false, _) => Some(p.clone()),
+            (_, _, true) => {
+                rfd::FileDialog::new().add_filter("parameters", &["toml"]).set_file_name("params.toml").save_file()
+            }
+            (_, _, false) => self.export_dir.as_ref().map(|d| d.join("params.toml")),
+        };
+        if let Some(p) = path {
+            let bytes = self.state.params.to_toml().into_bytes();
+            self.write_asking(p.clone(), bytes, Some(Command::ParamsSaved(p)));
+        }
+    }
+
+    /// Write `bytes` to `path`; if the file exists, ask first (a modal), never overwrite silently.
+    fn write_asking(&mut self, path: PathBuf, bytes: Vec<u8>, then: Option<Command>) {
+        if path.exists() {
+            self.pending_write = Some(PendingWrite { path, bytes, then });
+            return;
+        }
+        self.write_now(path, bytes, then, false);
+    }
+
+    fn write_now(&mut self, path: PathBuf, bytes: Vec<u8>, then: Option<Command>, overwrite: bool) {
+        match crate::export::write_file(&path, &bytes, overwrite) {
+            Ok(()) => {
+                if let Some(c) = then {
+                    self.send(c);
+                }
+            }
+            Err(e) => self.send(Command::Notify(Message::error(e.to_string()))),
+        }
+    }
+
+    /// A write is waiting for "overwrite?" (tests answer with [`Workbench::answer_overwrite`]).
+    pub fn pending_overwrite(&self) -> Option<&Path> {
+        self.pending_write.as_ref().map(|w| w.path.as_path())
+    }
+
+    /// Answer the pending "overwrite?" question.
+    pub fn answer_overwrite(&mut self, yes: bool) {
+        if let Some(w) = self.pending_write.take() {
+            if yes {
+                self.write_now(w.path, w.bytes, w.then, true);
+            } else {
+                self.send(Command::Notify(Message::info(format!("{} not overwritten", w.path.display()))));
+            }
+        }
+    }
+
+    fn overwrite_modal_ui(&mut self, ctx: &egui::Context) {
+        let Some(w) = &self.pending_write else { return };
+        let text = format!("{} exists already. Overwrite it?", w.path.display());
+        let mut answer = None;
+        egui::Modal::new(egui::Id::unique("overwrite")).show(ctx, |ui| {
+            ui.label(text);
+            ui.horizontal(|ui| {
+                if ui.button("Overwrite").clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Cancel").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        if let Some(a) = answer {
+            self.answer_overwrite(a);
+        }
+    }
+
+    /// Where exports go: the test folder, or a folder the user picks.
+    fn export_folder(&mut self) -> Option<PathBuf> {
+        if let Some(d) = &self.export_dir {
+            return Some(d.clone());
+        }
+        if self.dialogs {
+            let picked = rfd::FileDialog::new().set_title("Export to folder").pick_folder();
+            if picked.is_some() {
+                self.export_dir = picked.clone();
+            }
+            return picked;
+        }
+        None
+    }
+
+    /// Export the step table (CSV, parameters in `#` lines) and the parameter set (TOML) of the current trial.
+    pub fn export_steps(&mut self) {
+        let Some(e) = self.state.results.estimate.clone() else {
+            self.send(Command::Notify(Message::error("nothing to export: no results")));
+            return;
+        };
+        let Some(dir) = self.export_folder() else { return };
+        let d = self.state.dataset.as_ref();
+        let meta = crate::export::steps::StepMeta {
+            participant: d.map(|d| d.participant.clone()).unwrap_or_default(),
+            trial: d.map(|d| d.trial.clone()).unwrap_or_default(),
+            condition: d.map(|d| d.condition).unwrap_or_default(),
+        };
+        let (opt, exc) = views::per_stride_reference(&self.state);
+        let csv = crate::export::steps::steps_csv(&meta, &e, &opt, &exc, &self.state.params);
+        let stem = sanitize(&format!("{}_{}", meta.participant, meta.trial));
+        let csv_path = dir.join(format!("{stem}_steps.csv"));
+        let toml_path = dir.join(format!("{stem}_params.toml"));
+        let done = Command::Notify(Message::info(format!("exported {}", csv_path.display())));
+        let params = format!("# fpalab params_hash={}\n{}", self.state.params.hash_hex(), self.state.params.to_toml());
+        self.write_asking(toml_path, params.into_bytes(), None);
+        if self.pending_write.is_some() {
+            // Ask about one file at a time; the CSV follows after the answer only if asked again.
+            return;
+        }
+        self.write_asking(csv_path, csv.into_bytes(), Some(done));
+    }
+}
+
+fn sanitize(s: &str) -> String {
+    let t: String = s.chars().map(|c| if c.is_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect();
+    t.trim_matches('_').to_string()
+}
+
+impl eframe::App for Workbench {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        Workbench::ui(self, ui);
+    }
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.persisted());
+    }
 }

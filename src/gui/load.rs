@@ -1,0 +1,217 @@
+//! Loading off the UI thread: a session, a cohort, a single IMU file or the demo, with progress.
+
+use super::state::{Command, Dataset, RefStride, Source};
+use crate::model::{Session, Side, TrialSpec};
+use crate::signal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::mpsc::{self, Receiver, TryRecvError};
+use std::sync::{Arc, Mutex};
+
+/// Shared progress of a running job: a fraction 0…1 and the current stage in words.
+#[derive(Debug, Default)]
+pub struct Progress {
+    fraction_bits: AtomicU32,
+    stage: Mutex<String>,
+}
+
+impl Progress {
+    pub fn set(&self, fraction: f32, stage: impl Into<String>) {
+        self.fraction_bits.store(fraction.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
+        if let Ok(mut s) = self.stage.lock() {
+            *s = stage.into();
+        }
+    }
+    pub fn fraction(&self) -> f32 {
+        f32::from_bits(self.fraction_bits.load(Ordering::Relaxed))
+    }
+    pub fn stage(&self) -> String {
+        self.stage.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+}
+
+/// What to load.
+#[derive(Debug, Clone)]
+pub enum Request {
+    /// A session folder or `session.toml`, a cohort folder, or one IMU file.
+    Path(PathBuf),
+    /// One trial of a session already opened.
+    Trial { session: Box<Session>, trial: String },
+    /// The synthetic walking demo, `duration_s` long.
+    Demo { duration_s: f64 },
+}
+
+/// A running load; poll it every frame.
+pub struct Job {
+    pub what: String,
+    pub progress: Arc<Progress>,
+    rx: Receiver<Result<Command, String>>,
+}
+
+impl Job {
+    /// Start `req` on a worker thread; `wake` is called when it is done (the app repaints).
+    pub fn spawn(req: Request, wake: impl Fn() + Send + 'static) -> Job {
+        let (tx, rx) = mpsc::channel();
+        let progress = Arc::new(Progress::default());
+        let what = match &req {
+            Request::Path(p) => p.display().to_string(),
+            Request::Trial { trial, .. } => trial.clone(),
+            Request::Demo { .. } => "demo".into(),
+        };
+        let pr = progress.clone();
+        std::thread::spawn(move || {
+            let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(req, &pr)))
+                .unwrap_or_else(|_| Err("the loader crashed (this is a bug in fpalab; please report it)".into()));
+            let _ = tx.send(out);
+            wake();
+        });
+        Job { what, progress, rx }
+    }
+
+    /// The result, once the worker has finished.
+    pub fn poll(&self) -> Option<Result<Command, String>> {
+        match self.rx.try_recv() {
+            Ok(r) => Some(r),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => Some(Err("the loader stopped without an answer".into())),
+        }
+    }
+}
+
+/// Run a request to completion on the current thread (the worker calls this; tests may too).
+pub fn run(req: Request, progress: &Progress) -> Result<Command, String> {
+    match req {
+        Request::Demo { duration_s } => {
+            progress.set(0.2, "synthesising");
+            Ok(Command::Opened { path: None, source: Source::Demo, dataset: Some(Box::new(demo_dataset(duration_s))) })
+        }
+        Request::Trial { session, trial } => {
+            let spec = session
+                .trial(&trial)
+                .cloned()
+                .ok_or_else(|| format!("session {} has no trial `{trial}`", session.participant))?;
+            let d = load_trial(&session, &spec, progress)?;
+            Ok(Command::TrialLoaded(Box::new(d)))
+        }
+        Request::Path(path) => open_path(&path, progress),
+    }
+}
+
+/// The demo recording as a dataset, with its ground truth as the reference strides.
+pub fn demo_dataset(duration_s: f64) -> Dataset {
+    let side = Side::Right;
+    let (rec, truth) = super::demo::walking(duration_s, 60.0, side);
+    let signals = signal::inertial::from_recording(&rec).expect("the demo recording has every column");
+    let stride_s = super::demo::STRIDE_S;
+    let reference = truth
+        .iter()
+        .enumerate()
+        .map(|(k, &fpa)| {
+            // Demo strides run from mid-stance k to mid-stance k+1 (stance is the first 55 % of each 1.1 s).
+            let t0 = super::demo::LEAD_IN_S + k as f64 * stride_s + 0.3;
+            RefStride { t_start_s: t0, t_end_s: t0 + stride_s, fpa_deg: Some(fpa), excluded: None }
+        })
+        .collect();
+    Dataset {
+        label: format!("demo ({duration_s:.0} s synthetic walking)"),
+        participant: "demo".into(),
+        trial: "walking".into(),
+        imu_path: PathBuf::from("demo.csv"),
+        condition: crate::model::Condition::Natural,
+        side,
+        signals: Arc::new(signals),
+        calibration: None,
+        reference: Some(Arc::new(reference)),
+        warnings: Vec::new(),
+    }
+}
+
+fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
+    progress.set(0.05, "reading");
+    if !path.exists() {
+        return Err(format!("{}: no such file or folder", path.display()));
+    }
+    match load_any(path)? {
+        Loaded::Imu(rec) => {
+            progress.set(0.6, "deriving signals");
+            let signals = signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?;
+            let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let d = Dataset {
+                label: name.clone(),
+                participant: String::new(),
+                trial: name,
+                imu_path: path.to_path_buf(),
+                condition: Default::default(),
+                side: Side::Right,
+                signals: Arc::new(signals),
+                calibration: None,
+                reference: None,
+                warnings: Vec::new(),
+            };
+            Ok(Command::Opened {
+                path: Some(path.to_path_buf()),
+                source: Source::Single(path.to_path_buf()),
+                dataset: Some(Box::new(d)),
+            })
+        }
+        Loaded::Session(session) => {
+            let d = match session.trials.first() {
+                Some(t) => Some(Box::new(load_trial(&session, t, progress)?)),
+                None => None,
+            };
+            Ok(Command::Opened { path: Some(path.to_path_buf()), source: Source::Session(session), dataset: d })
+        }
+        Loaded::Cohort(cohort) => {
+            let d = match cohort.sessions.first().and_then(|s| s.trials.first().map(|t| (s, t))) {
+                Some((s, t)) => Some(Box::new(load_trial(s, t, progress)?)),
+                None => None,
+            };
+            Ok(Command::Opened { path: Some(path.to_path_buf()), source: Source::Cohort(cohort), dataset: d })
+        }
+    }
+}
+
+fn load_trial(session: &Session, trial: &TrialSpec, progress: &Progress) -> Result<Dataset, String> {
+    progress.set(0.1, format!("calibration trials of {}", session.participant));
+    let mut warnings = Vec::new();
+    let cal = match crate::analysis::load_calibration_data(session) {
+        Ok(c) => Some(Arc::new(c)),
+        Err(e) => {
+            warnings.push(format!("calibration trials not loaded ({e}); using the single-file calibration"));
+            None
+        }
+    };
+    progress.set(0.5, format!("reading {}", trial.imu.display()));
+    let rec = crate::io::read_imu(&trial.imu).map_err(|e| e.to_string())?;
+    progress.set(0.8, "deriving signals");
+    let signals = signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?;
+    Ok(Dataset {
+        label: format!("{} / {}", session.participant, trial.name),
+        participant: session.participant.clone(),
+        trial: trial.name.clone(),
+        imu_path: trial.imu.clone(),
+        condition: trial.condition,
+        side: session.side,
+        signals: Arc::new(signals),
+        calibration: cal,
+        reference: None,
+        warnings,
+    })
+}
+
+/// What a path holds.
+#[allow(dead_code)] // sessions and cohorts arrive with the manifest reader (issue 2)
+enum Loaded {
+    Imu(Box<crate::model::ImuRecording>),
+    Session(Box<Session>),
+    Cohort(Box<crate::model::Cohort>),
+}
+
+/// Read whatever `path` is: an IMU file, a session (folder or manifest) or a cohort folder.
+fn load_any(path: &Path) -> Result<Loaded, String> {
+    let is_manifest = path.extension().is_some_and(|e| e == "toml");
+    if path.is_file() && !is_manifest {
+        return crate::io::read_imu(path).map(|r| Loaded::Imu(Box::new(r))).map_err(|e| e.to_string());
+    }
+    Err(format!("{}: sessions and cohorts need the manifest reader (not in this build yet)", path.display()))
+}

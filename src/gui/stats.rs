@@ -1,0 +1,294 @@
+//! Statistics (Table 10.1 rows) and drift-curve views. The rows for every calibration mode are computed
+//! in the background (one estimator run per mode); the current mode's rows update within the frame.
+//!
+//! The summary arithmetic here (mean, SD, RMSE of IMU − optical over the strides used) is what Table 10.1
+//! reports; when `validate` gains its summary and drift functions the views should call those instead.
+
+use super::state::{self, AppState, Dataset};
+use super::views;
+use crate::estimate::Estimate;
+use crate::params::{CalibrationMode, Params};
+use egui_plot::{Legend, Line, Plot, Points};
+use std::sync::mpsc;
+
+/// One Table 10.1 row: method × calibration × condition, degrees.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    pub method: &'static str,
+    pub calibration: &'static str,
+    pub condition: &'static str,
+    /// Strides used (clean and matched to an optical stride).
+    pub n: usize,
+    pub mean_imu_deg: f64,
+    pub mean_optical_deg: f64,
+    /// Mean of IMU − optical.
+    pub mean_diff_deg: f64,
+    /// SD of IMU − optical.
+    pub sd_diff_deg: f64,
+    pub rmse_deg: f64,
+}
+
+/// (IMU, optical, stride mid time) pairs of one method over the strides used in the statistics.
+pub fn pairs(e: &Estimate, opt: &[Option<f64>], exc: &[Option<String>], pdp: bool) -> Vec<(f64, f64, f64)> {
+    e.strides
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| exc.get(*k).is_some_and(|x| x.is_none()))
+        .filter_map(|(k, st)| {
+            let imu = if pdp { st.fpa_pdp_deg } else { st.fpa_traj_deg }?;
+            Some((imu, opt.get(k).copied().flatten()?, 0.5 * (st.t_start_s + st.t_end_s)))
+        })
+        .collect()
+}
+
+/// Rows for one estimate (both methods).
+pub fn rows_for(
+    e: &Estimate,
+    opt: &[Option<f64>],
+    exc: &[Option<String>],
+    cal: CalibrationMode,
+    cond: &'static str,
+) -> Vec<SummaryRow> {
+    let mut out = Vec::new();
+    for (pdp, method) in [(true, "PDP"), (false, "trajectory")] {
+        let p = pairs(e, opt, exc, pdp);
+        if p.is_empty() {
+            continue;
+        }
+        let n = p.len() as f64;
+        let mean = |f: &dyn Fn(&(f64, f64, f64)) -> f64| p.iter().map(f).sum::<f64>() / n;
+        let md = mean(&|x| x.0 - x.1);
+        let sd = if p.len() > 1 {
+            (p.iter().map(|x| (x.0 - x.1 - md).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+        } else {
+            f64::NAN
+        };
+        out.push(SummaryRow {
+            method,
+            calibration: cal.as_str(),
+            condition: cond,
+            n: p.len(),
+            mean_imu_deg: mean(&|x| x.0),
+            mean_optical_deg: mean(&|x| x.1),
+            mean_diff_deg: md,
+            sd_diff_deg: sd,
+            rmse_deg: mean(&|x| (x.0 - x.1).powi(2)).sqrt(),
+        });
+    }
+    out
+}
+
+/// Background computation of the rows for every calibration mode.
+pub struct StatsJob {
+    pub generation: u64,
+    rx: mpsc::Receiver<Vec<SummaryRow>>,
+}
+
+/// Latest background rows and the job computing new ones.
+#[derive(Default)]
+pub struct StatsCache {
+    pub rows: Vec<SummaryRow>,
+    pub generation: u64,
+    pub job: Option<StatsJob>,
+}
+
+impl StatsCache {
+    /// Start recomputing for the state's dataset and parameters (replaces a running job).
+    pub fn start(&mut self, s: &AppState, wake: impl Fn() + Send + 'static) {
+        let Some(d) = s.dataset.clone() else {
+            self.rows.clear();
+            return;
+        };
+        let params = s.params.clone();
+        let side = state::side(s);
+        let (tx, rx) = mpsc::channel();
+        let generation = s.generation;
+        std::thread::spawn(move || {
+            let _ = tx.send(all_modes(&d, &params, side));
+            wake();
+        });
+        self.job = Some(StatsJob { generation, rx });
+    }
+    /// Take finished results; true while a job is still running.
+    pub fn poll(&mut self) -> bool {
+        if let Some(j) = &self.job {
+            match j.rx.try_recv() {
+                Ok(rows) => {
+                    self.rows = rows;
+                    self.generation = j.generation;
+                    self.job = None;
+                }
+                Err(mpsc::TryRecvError::Empty) => return true,
+                Err(mpsc::TryRecvError::Disconnected) => self.job = None,
+            }
+        }
+        false
+    }
+}
+
+fn all_modes(d: &Dataset, params: &Params, side: crate::model::Side) -> Vec<SummaryRow> {
+    let mut out = Vec::new();
+    for mode in CalibrationMode::ALL {
+        let mut p = params.clone();
+        p.calibration = mode;
+        let mut st = AppState { params: p, dataset: Some(d.clone()), side_override: Some(side), ..Default::default() };
+        state::recompute(&mut st);
+        if let Some(e) = &st.results.estimate {
+            if st.results.error.is_none() {
+                let (opt, exc) = views::per_stride_reference(&st);
+                out.extend(rows_for(e, &opt, &exc, mode, d.condition.as_str()));
+            }
+        }
+    }
+    out
+}
+
+/// Statistics view: the Table 10.1 rows of what is loaded.
+pub fn stats_ui(ui: &mut egui::Ui, s: &AppState, cache: &StatsCache) {
+    let Some(e) = s.results.estimate.clone() else { return views::empty_ui(ui, s) };
+    let (opt, exc) = views::per_stride_reference(s);
+    let cond = s.dataset.as_ref().map_or("natural", |d| d.condition.as_str());
+    let live = rows_for(&e, &opt, &exc, s.params.calibration, cond);
+    ui.heading("Table 10.1 — IMU vs optical FPA (degrees)");
+    if live.is_empty() {
+        ui.label("No optical reference for this trial: load a session with mocap (or the demo) to see the rows.");
+    }
+    ui.label(format!("Current calibration ({}), updated live:", s.params.calibration.as_str()));
+    table_ui(ui, "stats_live", &live);
+    ui.add_space(10.0);
+    let stale = cache.job.is_some() || cache.generation != s.generation;
+    ui.horizontal(|ui| {
+        ui.label("Every calibration mode (background):");
+        if stale {
+            ui.spinner();
+            ui.label("recomputing");
+        }
+    });
+    table_ui(ui, "stats_all", &cache.rows);
+}
+
+fn table_ui(ui: &mut egui::Ui, id: &str, rows: &[SummaryRow]) {
+    egui::Grid::new(id).striped(true).num_columns(9).show(ui, |ui| {
+        for h in ["method", "calibration", "condition", "n", "IMU mean", "optical mean", "mean diff", "SD diff", "RMSE"]
+        {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for r in rows {
+            ui.label(r.method);
+            ui.label(r.calibration);
+            ui.label(r.condition);
+            ui.label(r.n.to_string());
+            for v in [r.mean_imu_deg, r.mean_optical_deg, r.mean_diff_deg, r.sd_diff_deg, r.rmse_deg] {
+                ui.label(format!("{v:.2}"));
+            }
+            ui.end_row();
+        }
+    });
+}
+
+/// RMSE of IMU − optical per time bin of `bin_s`, as (bin centre s, RMSE deg) and the least-squares slope, deg/s.
+pub fn drift_curve(p: &[(f64, f64, f64)], bin_s: f64) -> (Vec<[f64; 2]>, Option<f64>) {
+    if p.is_empty() || bin_s <= 0.0 {
+        return (Vec::new(), None);
+    }
+    let t_max = p.iter().map(|x| x.2).fold(0.0, f64::max);
+    let nb = (t_max / bin_s).floor() as usize + 1;
+    let mut sums = vec![(0.0, 0usize); nb];
+    for &(imu, o, t) in p {
+        let b = ((t / bin_s).floor() as usize).min(nb - 1);
+        sums[b].0 += (imu - o).powi(2);
+        sums[b].1 += 1;
+    }
+    let pts: Vec<[f64; 2]> = sums
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.1 > 0)
+        .map(|(b, s)| [(b as f64 + 0.5) * bin_s, (s.0 / s.1 as f64).sqrt()])
+        .collect();
+    if pts.len() < 2 {
+        return (pts, None);
+    }
+    let n = pts.len() as f64;
+    let mx = pts.iter().map(|p| p[0]).sum::<f64>() / n;
+    let my = pts.iter().map(|p| p[1]).sum::<f64>() / n;
+    let sxx: f64 = pts.iter().map(|p| (p[0] - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p[0] - mx) * (p[1] - my)).sum();
+    (pts, (sxx > 0.0).then(|| sxy / sxx))
+}
+
+/// Drift view: RMSE per bin against time for both methods, with the slope.
+pub fn drift_ui(ui: &mut egui::Ui, s: &AppState) {
+    let Some(e) = s.results.estimate.clone() else { return views::empty_ui(ui, s) };
+    let (opt, exc) = views::per_stride_reference(s);
+    let bin = s.params.validation.drift_bin_s;
+    let curves: Vec<_> = [(true, "PDP", views::PDP), (false, "trajectory", views::TRAJ)]
+        .into_iter()
+        .map(|(pdp, name, c)| (name, c, drift_curve(&pairs(&e, &opt, &exc, pdp), bin)))
+        .collect();
+    if curves.iter().all(|c| c.2 .0.is_empty()) {
+        ui.label("The drift curve needs an optical reference (a session with mocap, or the demo).");
+        return;
+    }
+    ui.horizontal(|ui| {
+        for (name, _, (_, slope)) in &curves {
+            ui.label(format!(
+                "{name}: slope {}",
+                slope.map_or("–".into(), |v| format!("{:.4} °/s ({:.2} °/min)", v, v * 60.0))
+            ));
+            ui.separator();
+        }
+        ui.label(format!("bins of {bin} s"));
+    });
+    // Condition changes: where the trial's reference FPA level changes (the demo) — marked as vertical lines.
+    let refs = s.dataset.as_ref().and_then(|d| d.reference.clone());
+    Plot::new("drift")
+        .legend(Legend::default())
+        .x_axis_label("time (s)")
+        .y_axis_label("RMSE IMU − optical (deg)")
+        .show(ui, |pu| {
+            for (name, c, (pts, slope)) in &curves {
+                if pts.is_empty() {
+                    continue;
+                }
+                pu.line(Line::new(*name, pts.clone()).color(*c).width(2.0));
+                pu.points(Points::new(format!("{name} bins"), pts.clone()).color(*c).radius(2.5));
+                if let Some(b) = slope {
+                    let n = pts.len() as f64;
+                    let mx = pts.iter().map(|p| p[0]).sum::<f64>() / n;
+                    let my = pts.iter().map(|p| p[1]).sum::<f64>() / n;
+                    let (x0, x1) = (pts[0][0], pts[pts.len() - 1][0]);
+                    pu.line(
+                        Line::new(format!("{name} trend"), vec![[x0, my + b * (x0 - mx)], [x1, my + b * (x1 - mx)]])
+                            .color(*c)
+                            .style(egui_plot::LineStyle::dashed_loose()),
+                    );
+                }
+            }
+            if let Some(r) = refs {
+                for w in r.windows(2) {
+                    if let (Some(a), Some(b)) = (w[0].fpa_deg, w[1].fpa_deg) {
+                        if (a - b).abs() > 5.0 {
+                            pu.vline(
+                                egui_plot::VLine::new("condition change", w[1].t_start_s).color(egui::Color32::GRAY),
+                            );
+                        }
+                    }
+                }
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drift_slope_of_growing_error() {
+        // error grows 0.01 deg/s: RMSE per 10 s bin ≈ 0.01·t.
+        let p: Vec<_> = (0..600).map(|i| (0.01 * i as f64 + 5.0, 5.0, i as f64)).collect();
+        let (pts, slope) = drift_curve(&p, 10.0);
+        assert_eq!(pts.len(), 60);
+        assert!((slope.unwrap() - 0.01).abs() < 1e-3, "{slope:?}");
+    }
+}

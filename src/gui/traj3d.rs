@@ -1,0 +1,286 @@
+//! 3D foot trajectories drawn with egui's painter and a nalgebra view-projection: orbit (drag), pan
+//! (right/middle drag), zoom (scroll), ground grid, axes, selected stride highlighted, preset views.
+
+use super::state::{AppState, Command};
+use crate::estimate::Estimate;
+use egui::{Color32, Pos2, Stroke};
+use nalgebra::{Matrix4, Point3, Rotation3, Vector3};
+
+/// Which frame the strides are drawn in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Frame3d {
+    /// Every stride from the origin in its own foot-flat frame F (the FPA plane is the x–y plane).
+    #[default]
+    FootFlat,
+    /// Strides chained in the local frame L by their heading at the start.
+    Chained,
+}
+
+/// An orbit camera around `target`, angles in radians, distance in metres.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Camera {
+    pub yaw_rad: f64,
+    pub pitch_rad: f64,
+    pub distance_m: f64,
+    pub target: [f64; 3],
+    pub frame: Frame3d,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera { yaw_rad: -0.9, pitch_rad: 0.5, distance_m: 3.0, target: [0.6, 0.0, 0.0], frame: Frame3d::FootFlat }
+    }
+}
+
+impl Camera {
+    /// Looking straight down (the FPA plane).
+    pub fn top() -> Self {
+        Camera { yaw_rad: std::f64::consts::PI, pitch_rad: 1.5607, ..Default::default() }
+    }
+    /// Looking along −y (sagittal plane: foot lift).
+    pub fn side() -> Self {
+        Camera { yaw_rad: -std::f64::consts::FRAC_PI_2, pitch_rad: 0.0, ..Default::default() }
+    }
+    /// Looking along +x (frontal plane).
+    pub fn front() -> Self {
+        Camera { yaw_rad: std::f64::consts::PI, pitch_rad: 0.0, ..Default::default() }
+    }
+
+    /// Camera position, world metres.
+    pub fn eye(&self) -> Point3<f64> {
+        let (cy, sy) = (self.yaw_rad.cos(), self.yaw_rad.sin());
+        let (cp, sp) = (self.pitch_rad.cos(), self.pitch_rad.sin());
+        let t = Point3::from(self.target);
+        t + Vector3::new(cp * cy, cp * sy, sp) * self.distance_m
+    }
+
+    /// `clip_from_world`: perspective (45° vertical) times look-at, for a viewport of `aspect` = w/h.
+    pub fn clip_from_world(&self, aspect: f64) -> Matrix4<f64> {
+        let up = if self.pitch_rad.abs() > 1.55 {
+            Vector3::new(-self.yaw_rad.cos(), -self.yaw_rad.sin(), 0.0)
+        } else {
+            Vector3::z()
+        };
+        let view = Matrix4::look_at_rh(&self.eye(), &Point3::from(self.target), &up);
+        let proj = Matrix4::new_perspective(aspect.max(1e-3), 45f64.to_radians(), 0.01, 1000.0);
+        proj * view
+    }
+
+    /// Orbit by a pointer drag of `(dx, dy)` pixels.
+    pub fn orbit(&mut self, dx: f32, dy: f32) {
+        self.yaw_rad -= dx as f64 * 0.01;
+        self.pitch_rad = (self.pitch_rad + dy as f64 * 0.01).clamp(-1.5607, 1.5607);
+    }
+
+    /// Pan the target by a drag of `(dx, dy)` pixels in a viewport `height_px` high.
+    pub fn pan(&mut self, dx: f32, dy: f32, height_px: f32) {
+        let scale = self.distance_m * 0.8 / height_px.max(1.0) as f64;
+        let (cy, sy) = (self.yaw_rad.cos(), self.yaw_rad.sin());
+        let right = Vector3::new(-sy, cy, 0.0);
+        let fwd = Vector3::new(-cy, -sy, 0.0);
+        let up = if self.pitch_rad.abs() > 1.2 { fwd } else { Vector3::z() };
+        let d = right * (-dx as f64 * scale) + up * (dy as f64 * scale);
+        for i in 0..3 {
+            self.target[i] += d[i];
+        }
+    }
+
+    /// Zoom by `factor` (> 1 moves closer).
+    pub fn zoom(&mut self, factor: f64) {
+        self.distance_m = (self.distance_m / factor.max(1e-3)).clamp(0.05, 500.0);
+    }
+}
+
+/// Project a world point into `rect`; `None` behind the camera.
+pub fn project(m: &Matrix4<f64>, rect: egui::Rect, p: &Point3<f64>) -> Option<Pos2> {
+    let c = m * p.to_homogeneous();
+    if c.w <= 1e-6 {
+        return None;
+    }
+    let (x, y) = (c.x / c.w, c.y / c.w);
+    Some(Pos2::new(
+        rect.center().x + (x as f32) * rect.width() * 0.5,
+        rect.center().y - (y as f32) * rect.height() * 0.5,
+    ))
+}
+
+/// The polyline of every stride in the chosen frame, world metres; at most `max_points` points in all.
+pub fn stride_polylines(e: &Estimate, frame: Frame3d, max_points: usize) -> Vec<Vec<Point3<f64>>> {
+    let total = e.traces.pos_f_m.len().max(1);
+    let step = total.div_ceil(max_points.max(1)).max(1);
+    let mut origin = Vector3::zeros();
+    let mut out = Vec::with_capacity(e.strides.len());
+    let psi0 = e.strides.first().map_or(0.0, |s| s.heading_l_deg.to_radians());
+    for (k, st) in e.strides.iter().enumerate() {
+        let Some(tr) = e.traces.stride(k) else { continue };
+        let rot = match frame {
+            Frame3d::FootFlat => Rotation3::identity(),
+            // Relative to the first stride's heading, so the walk starts along +x.
+            Frame3d::Chained => Rotation3::from_axis_angle(&Vector3::z_axis(), st.heading_l_deg.to_radians() - psi0),
+        };
+        let base = if frame == Frame3d::Chained { origin } else { Vector3::zeros() };
+        let n = tr.pos_f_m.len();
+        let mut line: Vec<Point3<f64>> =
+            (0..n).step_by(step).map(|i| Point3::from(base + rot * tr.pos_f_m[i])).collect();
+        if let Some(last) = tr.pos_f_m.last() {
+            line.push(Point3::from(base + rot * last));
+            if frame == Frame3d::Chained {
+                origin = base + rot * last;
+                origin.z = 0.0;
+            }
+        }
+        out.push(line);
+    }
+    out
+}
+
+/// Persistent state of the 3D view (kept by the app between frames).
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct View3d {
+    pub camera: Camera,
+    /// Draw only the selected stride and its neighbours.
+    pub only_near_selected: bool,
+}
+
+/// The 3D view.
+pub fn traj3d_ui(ui: &mut egui::Ui, s: &AppState, v: &mut View3d, out: &mut Vec<Command>) {
+    let Some(e) = s.results.estimate.clone() else { return super::views::empty_ui(ui, s) };
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut v.camera.frame, Frame3d::FootFlat, "foot-flat frame F")
+            .on_hover_text("every stride from the origin");
+        ui.selectable_value(&mut v.camera.frame, Frame3d::Chained, "chained in L")
+            .on_hover_text("strides joined end to end by heading");
+        ui.separator();
+        let frame = v.camera.frame;
+        for (name, cam) in [
+            ("top", Camera::top()),
+            ("side", Camera::side()),
+            ("front", Camera::front()),
+            ("perspective", Camera::default()),
+        ] {
+            if ui.button(name).clicked() {
+                v.camera = Camera { frame, ..cam };
+                if frame == Frame3d::Chained {
+                    v.camera.distance_m = 12.0;
+                    v.camera.target = [3.0, 0.0, 0.0];
+                }
+            }
+        }
+        ui.separator();
+        ui.checkbox(&mut v.only_near_selected, "only near the selected stride");
+        ui.weak("drag: orbit · right-drag: pan · scroll: zoom");
+    });
+    let size = ui.available_size();
+    let (resp, painter) = ui.allocate_painter(size, egui::Sense::click_and_drag());
+    let rect = resp.rect;
+    painter.rect_filled(rect, 0.0, ui.visuals().extreme_bg_color);
+    if resp.dragged_by(egui::PointerButton::Primary) {
+        let d = resp.drag_delta();
+        v.camera.orbit(d.x, d.y);
+    }
+    if resp.dragged_by(egui::PointerButton::Secondary) || resp.dragged_by(egui::PointerButton::Middle) {
+        let d = resp.drag_delta();
+        v.camera.pan(d.x, d.y, rect.height());
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            v.camera.zoom((scroll as f64 * 0.003).exp());
+        }
+    }
+    let m = v.camera.clip_from_world((rect.width() / rect.height().max(1.0)) as f64);
+    let seg = |a: Point3<f64>, b: Point3<f64>, stroke: Stroke| {
+        if let (Some(pa), Some(pb)) = (project(&m, rect, &a), project(&m, rect, &b)) {
+            painter.line_segment([pa, pb], stroke);
+        }
+    };
+    // Ground grid (0.25 m in F, 1 m chained) and axes.
+    let (extent, cell) = if v.camera.frame == Frame3d::Chained { (20.0, 1.0) } else { (2.0, 0.25) };
+    let grid = Stroke::new(1.0, ui.visuals().weak_text_color().gamma_multiply(0.35));
+    let n = (extent / cell) as i32;
+    for i in -n..=n {
+        let c = i as f64 * cell;
+        seg(Point3::new(c, -extent, 0.0), Point3::new(c, extent, 0.0), grid);
+        seg(Point3::new(-extent, c, 0.0), Point3::new(extent, c, 0.0), grid);
+    }
+    let axis_len = cell * 2.0;
+    for (dir, col, name) in [
+        (Vector3::x(), Color32::from_rgb(220, 50, 50), "x"),
+        (Vector3::y(), Color32::from_rgb(50, 180, 50), "y"),
+        (Vector3::z(), Color32::from_rgb(60, 90, 230), "z"),
+    ] {
+        let end = Point3::origin() + dir * axis_len;
+        seg(Point3::origin(), end, Stroke::new(2.5, col));
+        if let Some(p) = project(&m, rect, &end) {
+            painter.text(p, egui::Align2::LEFT_BOTTOM, name, egui::FontId::proportional(14.0), col);
+        }
+    }
+    let lines = stride_polylines(&e, v.camera.frame, 10_000);
+    let sel = s.selected;
+    let normal = Stroke::new(1.0, super::views::PDP.gamma_multiply(0.6));
+    let highlight = Stroke::new(3.0, Color32::from_rgb(200, 40, 200));
+    for (k, line) in lines.iter().enumerate() {
+        if v.only_near_selected && sel.is_some_and(|s| k.abs_diff(s) > 2) {
+            continue;
+        }
+        let stroke = if Some(k) == sel { continue } else { normal };
+        let pts: Vec<Pos2> = line.iter().filter_map(|p| project(&m, rect, p)).collect();
+        painter.add(egui::Shape::line(pts, stroke));
+    }
+    if let Some(line) = sel.and_then(|k| lines.get(k)) {
+        let pts: Vec<Pos2> = line.iter().filter_map(|p| project(&m, rect, p)).collect();
+        painter.add(egui::Shape::line(pts, highlight));
+    }
+    painter.text(
+        rect.left_top() + egui::vec2(8.0, 8.0),
+        egui::Align2::LEFT_TOP,
+        format!("{} strides{}", lines.len(), sel.map_or(String::new(), |k| format!(" · stride {k} highlighted"))),
+        egui::FontId::proportional(13.0),
+        ui.visuals().text_color(),
+    );
+    if resp.clicked() {
+        // Pick the stride whose end point projects nearest to the click.
+        if let Some(pos) = resp.interact_pointer_pos() {
+            let best = lines
+                .iter()
+                .enumerate()
+                .filter_map(|(k, l)| l.last().and_then(|p| project(&m, rect, p)).map(|q| (k, q.distance(pos))))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((k, d)) = best {
+                if d < 20.0 {
+                    out.push(Command::Select(Some(k)));
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn top_view_maps_x_up_and_target_to_centre() {
+        let cam = Camera::top();
+        let rect = egui::Rect::from_min_size(Pos2::ZERO, egui::vec2(400.0, 400.0));
+        let m = cam.clip_from_world(1.0);
+        let c = project(&m, rect, &Point3::from(cam.target)).unwrap();
+        assert!((c - rect.center()).length() < 1.0, "{c:?}");
+        // +x (forward) points up the screen in the top view, +y (left) to the left.
+        let ahead = project(&m, rect, &(Point3::from(cam.target) + Vector3::x() * 0.5)).unwrap();
+        assert!(ahead.y < c.y - 10.0 && (ahead.x - c.x).abs() < 1.0, "{ahead:?}");
+        let left = project(&m, rect, &(Point3::from(cam.target) + Vector3::y() * 0.5)).unwrap();
+        assert!(left.x < c.x - 10.0, "{left:?}");
+    }
+
+    #[test]
+    fn behind_camera_is_not_drawn_and_zoom_clamps() {
+        let mut cam = Camera::default();
+        let m = cam.clip_from_world(1.0);
+        let rect = egui::Rect::from_min_size(Pos2::ZERO, egui::vec2(100.0, 100.0));
+        let behind = cam.eye() + (cam.eye() - Point3::from(cam.target)) * 2.0;
+        assert!(project(&m, rect, &behind).is_none());
+        cam.zoom(1e9);
+        assert!(cam.distance_m >= 0.05);
+    }
+}

@@ -1,0 +1,405 @@
+//! The time-series and per-step views (egui_plot). They read the state and push commands.
+
+use super::decimate;
+use super::state::{self, AppState, Command};
+use crate::estimate::{flags_to_string, Estimate, Stride};
+use egui::Color32;
+use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoint, Points, Span, VLine};
+
+/// Colours shared by every view (and the exports' legends).
+pub const PDP: Color32 = Color32::from_rgb(31, 119, 180);
+pub const TRAJ: Color32 = Color32::from_rgb(255, 127, 14);
+pub const OPTICAL: Color32 = Color32::from_rgb(44, 160, 44);
+pub const EXCLUDED: Color32 = Color32::from_gray(150);
+pub const STANCE_FILL: Color32 = Color32::from_rgba_premultiplied(60, 160, 60, 40);
+pub const SELECTED_FILL: Color32 = Color32::from_rgba_premultiplied(200, 60, 200, 40);
+pub const THRESHOLD: Color32 = Color32::from_rgb(214, 39, 40);
+
+/// Id linking the x axes and cursors of every time plot.
+fn time_link() -> egui::Id {
+    egui::Id::unique("fpalab_time_axis")
+}
+
+/// Shown where a view has nothing to draw, saying why.
+pub fn empty_ui(ui: &mut egui::Ui, s: &AppState) {
+    ui.centered_and_justified(|ui| {
+        let text = if let Some(err) = &s.results.error {
+            format!("No results: {err}")
+        } else if s.dataset.is_none() {
+            "Nothing loaded. Open a session, a cohort or an IMU file (File > Open, drag and drop, or File > Open demo)."
+                .to_string()
+        } else {
+            "No strides detected with these parameters.".to_string()
+        };
+        ui.label(text);
+    });
+}
+
+/// The stride whose time span contains `t`, else the nearest by midpoint.
+pub fn stride_at(strides: &[Stride], t: f64) -> Option<usize> {
+    if strides.is_empty() {
+        return None;
+    }
+    let k = strides.partition_point(|s| s.t_end_s < t);
+    if k < strides.len() && strides[k].t_start_s <= t {
+        return Some(k);
+    }
+    let mid = |s: &Stride| 0.5 * (s.t_start_s + s.t_end_s);
+    let cand = [k.saturating_sub(1), k.min(strides.len() - 1)];
+    cand.into_iter().min_by(|&a, &b| (mid(&strides[a]) - t).abs().total_cmp(&(mid(&strides[b]) - t).abs()))
+}
+
+fn visible_x(pu: &egui_plot::PlotUi<'_>, t: &[f64]) -> (f64, f64, usize) {
+    let b = pu.plot_bounds();
+    let (mut x0, mut x1) = (b.min()[0], b.max()[0]);
+    if !(x0.is_finite() && x1.is_finite() && x1 > x0) {
+        x0 = t.first().copied().unwrap_or(0.0);
+        x1 = t.last().copied().unwrap_or(1.0);
+    }
+    let cols = pu.response().rect.width().max(100.0) as usize;
+    (x0, x1, cols)
+}
+
+/// Signals view: |a|, local variance, |ω| with thresholds, mid-stance spans, linked time axes.
+pub fn signals_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
+    let Some(e) = s.results.estimate.clone() else { return empty_ui(ui, s) };
+    let det = &e.stance;
+    let p = &s.params.stance;
+    let t = &e.time_s;
+    let h = ((ui.available_height() - 12.0) / 3.0).max(80.0);
+    ui.horizontal(|ui| {
+        ui.label(format!(
+            "{} samples at {:.1} Hz · {} mid-stances · {} strides · estimator {:.2} ms",
+            t.len(),
+            e.rate_hz,
+            det.stances.len(),
+            e.strides.len(),
+            s.results.compute_ms
+        ));
+    });
+    type Row<'a> = (&'a str, &'a str, &'a [f64], Vec<(&'a str, f64)>);
+    let rows: [Row<'_>; 3] = [
+        ("|a|", "|a| (m/s²)", &det.acc_norm_mps2, vec![("min", p.acc_norm_min_mps2), ("max", p.acc_norm_max_mps2)]),
+        ("local variance", "var |a| ((m/s²)²)", &det.acc_var, vec![("max", p.acc_var_max)]),
+        ("|ω|", "|ω| (deg/s)", &det.gyr_norm_dps, vec![("max", p.gyr_norm_max_dps)]),
+    ];
+    let selected = state::selected_stride(s).map(|st| (st.t_start_s, st.t_end_s));
+    for (k, (name, axis, y, lines)) in rows.into_iter().enumerate() {
+        let resp = Plot::new(("signals", k))
+            .height(h)
+            .link_axis(time_link(), [true, false])
+            .link_cursor(time_link(), [true, false])
+            .y_axis_label(axis)
+            .x_axis_label(if k == 2 { "time (s)" } else { "" })
+            .y_axis_min_width(48.0)
+            .allow_double_click_reset(true)
+            .legend(Legend::default())
+            .show(ui, |pu| {
+                let (x0, x1, cols) = visible_x(pu, t);
+                for st in &det.stances {
+                    let (a, b) = (t[st.start], t[st.end]);
+                    if b >= x0 && a <= x1 {
+                        pu.span(Span::new("", a..=b).fill(STANCE_FILL));
+                    }
+                }
+                if let Some((a, b)) = selected {
+                    pu.span(Span::new("selected stride", a..=b).fill(SELECTED_FILL));
+                }
+                pu.line(Line::new(name, decimate::min_max(t, y, x0, x1, cols)).width(1.0));
+                for (lname, v) in lines {
+                    pu.hline(
+                        HLine::new(format!("{name} {lname}"), v).color(THRESHOLD).style(LineStyle::dashed_dense()),
+                    );
+                }
+                if let Some(c) = s.cursor_s {
+                    pu.vline(VLine::new("cursor", c).color(Color32::GRAY));
+                }
+                pu.pointer_coordinate()
+            });
+        click_selects(&resp.response, resp.inner, &e, out);
+    }
+}
+
+fn click_selects(r: &egui::Response, pointer: Option<PlotPoint>, e: &Estimate, out: &mut Vec<Command>) {
+    if r.clicked() {
+        if let Some(pt) = pointer {
+            out.push(Command::SetCursor(Some(pt.x)));
+            out.push(Command::Select(stride_at(&e.strides, pt.x)));
+        }
+    }
+}
+
+/// Per-stride values the per-step view and exports share: optical FPA and exclusion reason.
+pub fn per_stride_reference(s: &AppState) -> (Vec<Option<f64>>, Vec<Option<String>>) {
+    let Some(e) = &s.results.estimate else { return (Vec::new(), Vec::new()) };
+    let refs = s.dataset.as_ref().and_then(|d| d.reference.clone());
+    let mut opt = Vec::with_capacity(e.strides.len());
+    let mut exc = Vec::with_capacity(e.strides.len());
+    for st in &e.strides {
+        let r = refs.as_ref().and_then(|r| state::reference_for(r, st));
+        opt.push(r.and_then(|r| r.fpa_deg));
+        let mut why: Vec<String> = Vec::new();
+        if !st.flags.is_empty() {
+            why.push(flags_to_string(&st.flags));
+        }
+        if let Some(x) = r.and_then(|r| r.excluded.clone()) {
+            why.push(x);
+        }
+        if refs.is_some() && r.is_none() {
+            why.push("no optical stride".into());
+        }
+        exc.push(if why.is_empty() { None } else { Some(why.join("; ")) });
+    }
+    (opt, exc)
+}
+
+/// Per-step FPA view: PDP, trajectory and optical FPA against time; the difference to optical below.
+pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
+    let Some(e) = s.results.estimate.clone() else { return empty_ui(ui, s) };
+    if e.strides.is_empty() {
+        return empty_ui(ui, s);
+    }
+    let (opt, exc) = per_stride_reference(s);
+    let has_ref = opt.iter().any(|o| o.is_some());
+    let n_excl = exc.iter().filter(|x| x.is_some()).count();
+    ui.label(format!(
+        "{} strides, {} excluded or flagged (grey; hover for the reason). Click a stride to select it.",
+        e.strides.len(),
+        n_excl
+    ));
+    let h = if has_ref { (ui.available_height() - 10.0) * 0.6 } else { ui.available_height() - 4.0 };
+    let mid = |st: &Stride| 0.5 * (st.t_start_s + st.t_end_s);
+    let series = |f: &dyn Fn(usize, &Stride) -> Option<f64>, clean: bool| -> Vec<[f64; 2]> {
+        e.strides
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| exc[*k].is_none() == clean)
+            .filter_map(|(k, st)| f(k, st).map(|v| [mid(st), v]))
+            .collect()
+    };
+    let pdp = |_: usize, st: &Stride| st.fpa_pdp_deg;
+    let traj = |_: usize, st: &Stride| st.fpa_traj_deg;
+    let optical = |k: usize, _: &Stride| opt[k];
+    let sel = s.selected.and_then(|k| e.strides.get(k).map(|st| (k, st)));
+    let resp = Plot::new("steps_fpa")
+        .height(h)
+        .link_axis(time_link(), [true, false])
+        .link_cursor(time_link(), [true, false])
+        .y_axis_label("FPA (deg, toe-out +)")
+        .x_axis_label("time (s)")
+        .legend(Legend::default())
+        .show(ui, |pu| {
+            for (name, f, c) in
+                [("PDP", &pdp as &dyn Fn(usize, &Stride) -> Option<f64>, PDP), ("trajectory", &traj, TRAJ)]
+            {
+                pu.points(Points::new(name, series(f, true)).color(c).radius(2.5));
+                pu.points(Points::new(format!("{name} (excluded)"), series(f, false)).color(EXCLUDED).radius(2.0));
+            }
+            if has_ref {
+                pu.points(
+                    Points::new("optical", series(&optical, true))
+                        .color(OPTICAL)
+                        .radius(2.5)
+                        .shape(egui_plot::MarkerShape::Diamond),
+                );
+            }
+            if let Some((_, st)) = sel {
+                pu.span(Span::new("selected", st.t_start_s..=st.t_end_s).fill(SELECTED_FILL));
+            }
+            pu.pointer_coordinate()
+        });
+    hover_and_click(&resp, &e, &exc, &opt, out);
+    if has_ref {
+        let diff = |f: &dyn Fn(&Stride) -> Option<f64>, clean: bool| -> Vec<[f64; 2]> {
+            e.strides
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| exc[*k].is_none() == clean)
+                .filter_map(|(k, st)| Some([mid(st), f(st)? - opt[k]?]))
+                .collect()
+        };
+        let resp = Plot::new("steps_diff")
+            .height(ui.available_height() - 4.0)
+            .link_axis(time_link(), [true, false])
+            .link_cursor(time_link(), [true, false])
+            .y_axis_label("IMU − optical (deg)")
+            .x_axis_label("time (s)")
+            .legend(Legend::default())
+            .show(ui, |pu| {
+                pu.hline(HLine::new("zero", 0.0).color(Color32::GRAY));
+                pu.points(Points::new("PDP − optical", diff(&|st| st.fpa_pdp_deg, true)).color(PDP).radius(2.5));
+                pu.points(
+                    Points::new("trajectory − optical", diff(&|st| st.fpa_traj_deg, true)).color(TRAJ).radius(2.5),
+                );
+                pu.points(Points::new("excluded", diff(&|st| st.fpa_pdp_deg, false)).color(EXCLUDED).radius(2.0));
+                if let Some((_, st)) = sel {
+                    pu.span(Span::new("selected", st.t_start_s..=st.t_end_s).fill(SELECTED_FILL));
+                }
+                pu.pointer_coordinate()
+            });
+        hover_and_click(&resp, &e, &exc, &opt, out);
+    }
+}
+
+fn hover_and_click(
+    resp: &egui_plot::PlotResponse<Option<PlotPoint>>,
+    e: &Estimate,
+    exc: &[Option<String>],
+    opt: &[Option<f64>],
+    out: &mut Vec<Command>,
+) {
+    let Some(pt) = resp.inner else { return };
+    let Some(k) = stride_at(&e.strides, pt.x) else { return };
+    let st = &e.strides[k];
+    let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.1}°"));
+    let text = format!(
+        "stride {k} ({:.2}–{:.2} s)\nPDP {} · trajectory {} · optical {}\n{}",
+        st.t_start_s,
+        st.t_end_s,
+        f(st.fpa_pdp_deg),
+        f(st.fpa_traj_deg),
+        f(opt.get(k).copied().flatten()),
+        exc.get(k).cloned().flatten().map_or("used in the statistics".to_string(), |r| format!("excluded: {r}"))
+    );
+    resp.response.clone().on_hover_text_at_pointer(text);
+    click_selects(&resp.response, resp.inner, e, out);
+}
+
+/// Step inspector: accelerations with the PDP (Fig. 6.5), velocities with/without drift correction
+/// (Fig. 6.4), the top-view trajectory with the foot and walking vectors, and the numbers.
+pub fn inspector_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
+    let Some(e) = s.results.estimate.clone() else { return empty_ui(ui, s) };
+    if e.strides.is_empty() {
+        return empty_ui(ui, s);
+    }
+    let k = s.selected.unwrap_or(0).min(e.strides.len() - 1);
+    if s.selected.is_none() {
+        out.push(Command::Select(Some(k)));
+    }
+    let st = &e.strides[k];
+    let Some(tr) = e.traces.stride(k) else { return empty_ui(ui, s) };
+    let (opt, exc) = per_stride_reference(s);
+    ui.horizontal(|ui| {
+        if ui.button("< previous").on_hover_text("left arrow key").clicked() {
+            out.push(Command::SelectPrev);
+        }
+        ui.strong(format!("stride {} of {}", k, e.strides.len()));
+        if ui.button("next >").on_hover_text("right arrow key").clicked() {
+            out.push(Command::SelectNext);
+        }
+    });
+    let dt = 1.0 / e.rate_hz;
+    let tt = |i: usize| st.t_start_s + i as f64 * dt;
+    let comp = |v: &[nalgebra::Vector3<f64>], c: usize| -> Vec<[f64; 2]> {
+        v.iter().enumerate().map(|(i, x)| [tt(i), x[c]]).collect()
+    };
+    let avail = ui.available_size();
+    let plot_w = (avail.x - 280.0).max(300.0);
+    ui.horizontal_top(|ui| {
+        ui.vertical(|ui| {
+            ui.set_width(plot_w);
+            let h = ((avail.y - 40.0) / 2.0).max(120.0);
+            let half_w = (plot_w - 8.0) / 2.0;
+            ui.horizontal(|ui| {
+                Plot::new(("insp_acc", k))
+                    .width(half_w)
+                    .height(h)
+                    .legend(Legend::default())
+                    .y_axis_label("free acc in F (m/s²)")
+                    .x_axis_label("time (s)")
+                    .show(ui, |pu| {
+                        pu.line(
+                            Line::new("a_x", comp(tr.free_acc_f_mps2, 0)).color(PDP.gamma_multiply(0.4)).width(1.0),
+                        );
+                        pu.line(
+                            Line::new("a_y", comp(tr.free_acc_f_mps2, 1)).color(TRAJ.gamma_multiply(0.4)).width(1.0),
+                        );
+                        pu.line(Line::new("a_x smoothed", comp(tr.free_acc_smooth_f_mps2, 0)).color(PDP).width(2.0));
+                        pu.line(Line::new("a_y smoothed", comp(tr.free_acc_smooth_f_mps2, 1)).color(TRAJ).width(2.0));
+                        if let Some(i) = st.pdp_sample {
+                            pu.vline(VLine::new("PDP", e.time_s.get(i).copied().unwrap_or(0.0)).color(THRESHOLD));
+                        }
+                    });
+                Plot::new(("insp_vel", k))
+                    .width(half_w)
+                    .height(h)
+                    .legend(Legend::default())
+                    .y_axis_label("velocity in F (m/s)")
+                    .x_axis_label("time (s)")
+                    .show(ui, |pu| {
+                        for (c, name, col) in [(0, "x", PDP), (1, "y", TRAJ), (2, "z", OPTICAL)] {
+                            pu.line(
+                                Line::new(format!("v_{name} raw"), comp(tr.vel_raw_f_mps, c))
+                                    .color(col)
+                                    .style(LineStyle::dashed_loose())
+                                    .width(1.0),
+                            );
+                            pu.line(
+                                Line::new(format!("v_{name} corrected"), comp(tr.vel_f_mps, c)).color(col).width(2.0),
+                            );
+                        }
+                    });
+            });
+            let sgn = e.side.sign();
+            Plot::new(("insp_top", k))
+                .width(plot_w)
+                .height(h)
+                .data_aspect(1.0)
+                .legend(Legend::default())
+                .x_axis_label("x forward (m)")
+                .y_axis_label("toe-out (m)")
+                .show(ui, |pu| {
+                    // Top view in F with the lateral axis flipped for a right foot so toe-out is up for both feet.
+                    let pts: Vec<[f64; 2]> = tr.pos_f_m.iter().map(|p| [p.x, sgn * p.y]).collect();
+                    pu.line(Line::new("trajectory", pts).color(PDP).width(2.0));
+                    let end = st.end_pos_f_m;
+                    pu.arrows(
+                        egui_plot::Arrows::new("walking vector", vec![[0.0, 0.0]], vec![[end.x, sgn * end.y]])
+                            .color(TRAJ),
+                    );
+                    let len = st.stride_length_m.max(0.3) * 0.5;
+                    pu.arrows(
+                        egui_plot::Arrows::new("foot vector (x of F)", vec![[0.0, 0.0]], vec![[len, 0.0]])
+                            .color(Color32::GRAY),
+                    );
+                    if let Some(a) = st.pdp_acc_f_mps2 {
+                        let n = (a.x * a.x + a.y * a.y).sqrt().max(1e-9);
+                        pu.arrows(
+                            egui_plot::Arrows::new(
+                                "PDP direction",
+                                vec![[0.0, 0.0]],
+                                vec![[-a.x / n * len, -sgn * a.y / n * len]],
+                            )
+                            .color(OPTICAL),
+                        );
+                    }
+                });
+        });
+        ui.vertical(|ui| {
+            ui.strong("Numbers");
+            let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.2}°"));
+            egui::Grid::new("insp_numbers").num_columns(2).striped(true).show(ui, |ui| {
+                let mut row = |a: &str, b: String| {
+                    ui.label(a);
+                    ui.label(b);
+                    ui.end_row();
+                };
+                row("FPA PDP", f(st.fpa_pdp_deg));
+                row("FPA trajectory", f(st.fpa_traj_deg));
+                row("FPA optical", f(opt.get(k).copied().flatten()));
+                row("time", format!("{:.2}–{:.2} s", st.t_start_s, st.t_end_s));
+                row("duration", format!("{:.3} s", st.duration_s()));
+                row("samples", format!("{}–{}", st.start, st.end));
+                row("PDP sample", st.pdp_sample.map_or("–".into(), |i| i.to_string()));
+                row("stride length", format!("{:.3} m", st.stride_length_m));
+                row(
+                    "end point F",
+                    format!("({:.3}, {:.3}, {:.3}) m", st.end_pos_f_m.x, st.end_pos_f_m.y, st.end_pos_f_m.z),
+                );
+                row("heading in L", format!("{:.1}°", st.heading_l_deg));
+                row("flags", if st.flags.is_empty() { "none".into() } else { flags_to_string(&st.flags) });
+                row("status", exc.get(k).cloned().flatten().map_or("used".into(), |r| format!("excluded: {r}")));
+            });
+        });
+    });
+}

@@ -1,0 +1,87 @@
+//! The workbench's commands applied without any UI.
+#![cfg(feature = "gui")]
+
+use fpalab::gui::load;
+use fpalab::gui::state::{self, apply, recompute, AppState, Command};
+
+fn loaded(duration_s: f64) -> AppState {
+    let mut s = AppState::default();
+    let d = load::demo_dataset(duration_s);
+    let e = apply(&mut s, Command::Opened { path: None, source: state::Source::Demo, dataset: Some(Box::new(d)) });
+    assert!(e.recompute);
+    recompute(&mut s);
+    s
+}
+
+#[test]
+fn demo_fpa_close_to_truth() {
+    let s = loaded(60.0);
+    let est = s.results.estimate.as_ref().unwrap();
+    let refs = s.dataset.as_ref().unwrap().reference.clone().unwrap();
+    let mut n = 0;
+    for st in est.strides.iter().filter(|st| st.is_clean()) {
+        let r = state::reference_for(&refs, st).expect("every demo stride has a reference");
+        let truth = r.fpa_deg.unwrap();
+        let pdp = st.fpa_pdp_deg.unwrap();
+        let traj = st.fpa_traj_deg.unwrap();
+        assert!((traj - truth).abs() < 2.0, "stride {}: traj {traj} vs {truth}", st.index);
+        assert!((pdp - truth).abs() < 3.0, "stride {}: pdp {pdp} vs {truth}", st.index);
+        n += 1;
+    }
+    assert!(n > 40, "{n}");
+}
+
+#[test]
+fn param_change_recomputes_and_selection_follows_time() {
+    let mut s = loaded(60.0);
+    apply(&mut s, Command::Select(Some(10)));
+    let t = state::selected_stride(&s).map(|st| st.t_start_s).unwrap();
+    let mut p = s.params.clone();
+    p.pdp.hanning_span_s = 0.3;
+    let e = apply(&mut s, Command::SetParams(p));
+    assert!(e.recompute);
+    let g = s.generation;
+    recompute(&mut s);
+    assert_eq!(s.generation, g + 1);
+    let t2 = state::selected_stride(&s).map(|st| st.t_start_s).unwrap();
+    assert!((t - t2).abs() < 0.2, "selection kept: {t} vs {t2}");
+    // A validation-only change does not re-run the estimator.
+    let mut p = s.params.clone();
+    p.validation.drift_bin_s = 20.0;
+    let e = apply(&mut s, Command::SetParams(p));
+    assert!(!e.recompute && e.revalidate);
+}
+
+#[test]
+fn invalid_params_keep_old_results_and_say_why() {
+    let mut s = loaded(30.0);
+    let n = state::stride_count(&s);
+    let mut p = s.params.clone();
+    p.stance.acc_norm_max_mps2 = 1.0; // below the minimum
+    apply(&mut s, Command::SetParams(p));
+    recompute(&mut s);
+    assert_eq!(state::stride_count(&s), n);
+    assert!(s.results.error.as_deref().unwrap().contains("stance.acc_norm_max_mps2"));
+    apply(&mut s, Command::ResetParam("stance.acc_norm_max_mps2"));
+    recompute(&mut s);
+    assert!(s.results.error.is_none());
+}
+
+#[test]
+fn next_prev_clamp_and_recent_list_dedups() {
+    let mut s = loaded(30.0);
+    let n = state::stride_count(&s);
+    apply(&mut s, Command::SelectPrev);
+    assert_eq!(s.selected, Some(n - 1));
+    apply(&mut s, Command::SelectNext);
+    assert_eq!(s.selected, Some(n - 1));
+    apply(&mut s, Command::Select(Some(0)));
+    apply(&mut s, Command::SelectPrev);
+    assert_eq!(s.selected, Some(0));
+    apply(&mut s, Command::Select(Some(n + 5)));
+    assert_eq!(s.selected, None);
+    for p in ["a", "b", "a"] {
+        apply(&mut s, Command::Opened { path: Some(p.into()), source: state::Source::Nothing, dataset: None });
+    }
+    assert_eq!(s.recent, vec![std::path::PathBuf::from("a"), "b".into()]);
+}

@@ -1,12 +1,63 @@
-//! `fpalab simulate` (not implemented yet).
+//! `fpalab simulate OUT_DIR [--participants N] [--seed S] [--protocol thesis|short]
+//! [--errors realistic|none|FILE.toml] [--ten-minute all|first|none] [--force]`
 
-/// Not implemented yet.
+use crate::simulate::{self, Protocol, SimConfig, SimErrors, TenMinute};
+use anyhow::Context;
+use std::path::PathBuf;
+
+/// Write a simulated cohort with ground truth in the vendors' formats.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input or output path.
-    pub path: std::path::PathBuf,
+    /// Output folder (the cohort root: one sub-folder per participant).
+    pub out_dir: PathBuf,
+    /// Number of participants.
+    #[arg(long, default_value_t = 3)]
+    pub participants: usize,
+    /// Random seed (the output is byte-identical for the same seed and options).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Trial durations: `thesis` (§7) or `short` (for tests).
+    #[arg(long, default_value = "thesis")]
+    pub protocol: Protocol,
+    /// Error sources: `realistic`, `none`, or a TOML file (keys left out are off; see docs/simulator.md).
+    #[arg(long, default_value = "realistic")]
+    pub errors: String,
+    /// Which participants get the 10-minute trial.
+    #[arg(long, default_value = "all")]
+    pub ten_minute: TenMinute,
+    /// Overwrite existing files.
+    #[arg(long)]
+    pub force: bool,
 }
 
-pub fn run(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("`fpalab simulate` is not implemented yet")
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let errors = SimErrors::from_arg(&args.errors).map_err(anyhow::Error::msg)?;
+    let cfg = SimConfig {
+        participants: args.participants,
+        seed: args.seed,
+        protocol: args.protocol,
+        errors,
+        ten_minute: args.ten_minute,
+    };
+    let bar = indicatif::ProgressBar::new(cfg.participants as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} simulating [{bar:30}] {pos}/{len} participants {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let t0 = std::time::Instant::now();
+    let tick = || bar.inc(1);
+    let sum = simulate::write_cohort(&args.out_dir, &cfg, args.force, &tick)
+        .with_context(|| format!("simulating into {}", args.out_dir.display()))?;
+    bar.finish_and_clear();
+    println!(
+        "wrote {} files ({:.1} MB) for {} participants in {:.2} s: {} strides ({} straight) — ground truth in */truth/",
+        sum.files,
+        sum.bytes as f64 / 1e6,
+        cfg.participants,
+        t0.elapsed().as_secs_f64(),
+        sum.strides,
+        sum.straight_strides
+    );
+    Ok(())
 }

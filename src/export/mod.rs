@@ -1,5 +1,7 @@
 //! Tidy CSV and text outputs; every file carries the parameter set it was made with.
 
+pub mod vendor;
+
 use crate::error::{Error, Result};
 use std::path::Path;
 

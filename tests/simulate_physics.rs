@@ -4,7 +4,14 @@ use fpalab::simulate::{self, protocol::TrialKind, sensor, Protocol, SimConfig, S
 use nalgebra::{UnitQuaternion, Vector3};
 
 fn cfg(errors: SimErrors) -> SimConfig {
-    SimConfig { participants: 2, seed: 11, protocol: Protocol::Short, errors, ten_minute: TenMinute::None }
+    SimConfig {
+        participants: 2,
+        seed: 11,
+        protocol: Protocol::Short,
+        errors,
+        ten_minute: TenMinute::None,
+        dv_frame: simulate::DvFrame::Start,
+    }
 }
 
 #[test]
@@ -34,7 +41,8 @@ fn increments_integrate_back_to_the_pose() {
     let mut v = Vector3::zeros();
     let mut pos = Vector3::zeros();
     let lever = s.participant.lever_f_m;
-    let r_l_lab = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), fpalab::simulate::protocol::LAB_YAW_IN_L_DEG.to_radians());
+    let r_l_lab =
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), fpalab::simulate::protocol::LAB_YAW_IN_L_DEG.to_radians());
     let p_true = |tt: f64| r_l_lab * t.plan.timeline.pose(tt).point(&lever);
     let p0 = p_true(0.0);
     let mut max_q_err: f64 = 0.0;
@@ -63,8 +71,14 @@ fn gait_kinematics_in_published_ranges_and_smooth() {
     let t = s.trials.iter().find(|t| t.plan.name == "NW").unwrap();
     let tl = &t.plan.timeline;
     let h = 1.0 / 1200.0;
-    let (mut vmax, mut pitch_min, mut pitch_max, mut jump_max, mut heel_min, mut toe_min): (f64, f64, f64, f64, f64, f64) =
-        (0.0, 0.0, 0.0, 0.0, 1.0, 1.0);
+    let (mut vmax, mut pitch_min, mut pitch_max, mut jump_max, mut heel_min, mut toe_min): (
+        f64,
+        f64,
+        f64,
+        f64,
+        f64,
+        f64,
+    ) = (0.0, 0.0, 0.0, 0.0, 1.0, 1.0);
     let pos = |tt: f64| tl.pose(tt).point(&p.lever_f_m);
     let acc = |tt: f64| (pos(tt + h) - pos(tt) * 2.0 + pos(tt - h)) / (h * h);
     let mut tt = 5.0;

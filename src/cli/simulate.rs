@@ -1,7 +1,7 @@
 //! `fpalab simulate OUT_DIR [--participants N] [--seed S] [--protocol thesis|short]
 //! [--errors realistic|none|FILE.toml] [--ten-minute all|first|none] [--force]`
 
-use crate::simulate::{self, Protocol, SimConfig, SimErrors, TenMinute};
+use crate::simulate::{self, DvFrame, Protocol, SimConfig, SimErrors, TenMinute};
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -25,6 +25,9 @@ pub struct Args {
     /// Which participants get the 10-minute trial.
     #[arg(long, default_value = "all")]
     pub ten_minute: TenMinute,
+    /// Sensor frame of `dv`: `start` of each interval (standard strapdown, default) or `end`.
+    #[arg(long, default_value = "start")]
+    pub dv_frame: DvFrame,
     /// Overwrite existing files.
     #[arg(long)]
     pub force: bool,
@@ -38,6 +41,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         protocol: args.protocol,
         errors,
         ten_minute: args.ten_minute,
+        dv_frame: args.dv_frame,
     };
     let bar = indicatif::ProgressBar::new(cfg.participants as u64);
     bar.set_style(

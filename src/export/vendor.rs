@@ -262,7 +262,8 @@ mod tests {
 
     #[test]
     fn qtm_layout() {
-        let m = MocapSim { names: vec!["HEE".into(), "CL1".into()], frames: vec![vec![Some([1.0, 2.0, 3.0]), None]; 2] };
+        let m =
+            MocapSim { names: vec!["HEE".into(), "CL1".into()], frames: vec![vec![Some([1.0, 2.0, 3.0]), None]; 2] };
         let h = QtmHeader { time_stamp: "2023-03-14, 10:21:12.500".into(), time_stamp_s: 1234.5, cameras: 12 };
         let s = qtm_tsv(&h, 100.0, &m);
         let lines: Vec<&str> = s.lines().collect();

@@ -112,9 +112,21 @@ pub struct Bumps {
 pub enum Motion {
     Still(Pose),
     /// `R = Rz(yaw)·Rot(axis_f, θ(t))`, `p = pivot_lab − R·pivot_f`.
-    Pivot { yaw: f64, axis_f: Unit<Vector3<f64>>, theta: Quintic, pivot_f: Vector3<f64>, pivot_lab: Vector3<f64> },
+    Pivot {
+        yaw: f64,
+        axis_f: Unit<Vector3<f64>>,
+        theta: Quintic,
+        pivot_f: Vector3<f64>,
+        pivot_lab: Vector3<f64>,
+    },
     /// Heel position, yaw, pitch, roll as quintics, plus bumps over `[t0, t1]`.
-    Free { p: [Quintic; 3], yaw: Quintic, pitch: Quintic, roll: Quintic, bumps: Bumps },
+    Free {
+        p: [Quintic; 3],
+        yaw: Quintic,
+        pitch: Quintic,
+        roll: Quintic,
+        bumps: Bumps,
+    },
 }
 
 /// A segment `[t0, t1)` of the timeline, s in the trial's world time.

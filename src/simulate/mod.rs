@@ -52,6 +52,27 @@ impl std::str::FromStr for TenMinute {
     }
 }
 
+/// In which sensor frame the DOT's `dv` over an interval is expressed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DvFrame {
+    /// The sensor frame at the start of the interval (standard strapdown: `v_k = v_{k−1} + R_LS(t_{k−1})·dv_k − g·Δt`).
+    #[default]
+    Start,
+    /// The sensor frame at the end of the interval (`R_LS(t_k)·dv_k`), for comparison.
+    End,
+}
+
+impl std::str::FromStr for DvFrame {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s {
+            "start" => Ok(DvFrame::Start),
+            "end" => Ok(DvFrame::End),
+            o => Err(format!("--dv-frame must be start | end, got `{o}`")),
+        }
+    }
+}
+
 /// What to simulate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
@@ -60,11 +81,19 @@ pub struct SimConfig {
     pub protocol: Protocol,
     pub errors: SimErrors,
     pub ten_minute: TenMinute,
+    pub dv_frame: DvFrame,
 }
 
 impl Default for SimConfig {
     fn default() -> Self {
-        SimConfig { participants: 3, seed: 1, protocol: Protocol::Thesis, errors: SimErrors::realistic(), ten_minute: TenMinute::All }
+        SimConfig {
+            participants: 3,
+            seed: 1,
+            protocol: Protocol::Thesis,
+            errors: SimErrors::realistic(),
+            ten_minute: TenMinute::All,
+            dv_frame: DvFrame::Start,
+        }
     }
 }
 
@@ -125,6 +154,7 @@ pub fn simulate_participant(cfg: &SimConfig, index: usize) -> SessionSim {
             errors: &cfg.errors,
             drift0_rad: drift_rate * session_t,
             drift_rate_radps: drift_rate,
+            dv_end_frame: cfg.dv_frame == DvFrame::End,
         };
         let imu = sensor::simulate_imu(&plan, &setup, &mut tr);
         let has_mocap = plan.kind != TrialKind::Dynamic;
@@ -199,9 +229,12 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
         fixture_yaw_offset_deg: 0.0,
         lab: None,
         trials,
-        comments: vec![
-            format!("Simulated by fpalab {} (seed {}, protocol {}); ground truth in truth/.", env!("CARGO_PKG_VERSION"), cfg.seed, cfg.protocol.as_str()),
-        ],
+        comments: vec![format!(
+            "Simulated by fpalab {} (seed {}, protocol {}); ground truth in truth/.",
+            env!("CARGO_PKG_VERSION"),
+            cfg.seed,
+            cfg.protocol.as_str()
+        )],
     };
     out.push((dir.join("session.toml"), vendor::session_toml(&manifest)));
     out.push((dir.join("truth").join("mount.toml"), mount_toml(cfg, s)));
@@ -216,11 +249,21 @@ fn cond_str(c: Condition) -> &'static str {
 pub fn truth_csv(cfg: &SimConfig, t: &TrialSim) -> String {
     let lab = crate::model::LabSettings::default();
     let mut s = String::new();
-    let _ = writeln!(s, "# fpalab simulate ground truth, trial {}, seed {}, protocol {}", t.plan.name, cfg.seed, cfg.protocol.as_str());
+    let _ = writeln!(
+        s,
+        "# fpalab simulate ground truth, trial {}, seed {}, protocol {}",
+        t.plan.name,
+        cfg.seed,
+        cfg.protocol.as_str()
+    );
     s.push_str("# t_start_s/t_end_s: mid-stance midpoints, s since the first sample of the IMU file; *_mocap_s: the same in the mocap file's time\n");
     s.push_str("# fpa_deg: angle from the heel-to-heel stride vector to the foot's forward axis at the first mid-stance, toe-out positive\n");
     s.push_str("# fpa_sensor_deg: the same to the sensor's displacement (what an exact trajectory method measures)\n");
-    let _ = writeln!(s, "# in_walkway: both heels within the lab walkway limits {} .. {} m on the lab y axis", lab.walkway_min_m, lab.walkway_max_m);
+    let _ = writeln!(
+        s,
+        "# in_walkway: both heels within the lab walkway limits {} .. {} m on the lab y axis",
+        lab.walkway_min_m, lab.walkway_max_m
+    );
     s.push_str("stride,t_start_s,t_end_s,fpa_deg,fpa_sensor_deg,turning,condition,in_walkway,heel_x_start_m,heel_y_start_m,heel_y_end_m,stride_length_m,t_start_mocap_s,t_end_mocap_s\n");
     let n = t.plan.strides.len();
     for (k, st) in t.plan.strides.iter().enumerate() {
@@ -257,13 +300,26 @@ pub fn mount_toml(cfg: &SimConfig, s: &SessionSim) -> String {
     o.push_str("# Ground truth of the simulated sensor mount (fpalab simulate).\n");
     o.push_str("# R_FS maps sensor-frame vectors into the foot frame F (x forward, y left, z up): v_F = R_FS v_S;\n");
     o.push_str("# angles ZYX as fpalab's SensorToFoot::angles(): R_FS = Rz(yaw) Ry(pitch) Rx(roll).\n");
-    let _ = writeln!(o, "participant = \"{}\"\nside = \"{}\"\nseed = {}\nprotocol = \"{}\"", p.id, p.side.as_str(), cfg.seed, cfg.protocol.as_str());
+    let _ = writeln!(
+        o,
+        "participant = \"{}\"\nside = \"{}\"\nseed = {}\nprotocol = \"{}\"",
+        p.id,
+        p.side.as_str(),
+        cfg.seed,
+        cfg.protocol.as_str()
+    );
     let f = |x: f64, d: u32| {
         let mut t = String::new();
         vendor::push_fixed(&mut t, x, d);
         t
     };
-    let _ = writeln!(o, "foot_length_m = {}\nstride_length_m = {}\nstride_time_s = {}", f(p.foot_length_m, 4), f(p.stride_length_m, 4), f(p.stride_time_s, 4));
+    let _ = writeln!(
+        o,
+        "foot_length_m = {}\nstride_length_m = {}\nstride_time_s = {}",
+        f(p.foot_length_m, 4),
+        f(p.stride_length_m, 4),
+        f(p.stride_time_s, 4)
+    );
     let _ = writeln!(
         o,
         "fpa_mean_deg = {{ natural = {}, toe-in = {}, toe-out = {} }}",
@@ -272,16 +328,35 @@ pub fn mount_toml(cfg: &SimConfig, s: &SessionSim) -> String {
         f(p.fpa_mean_deg[2], 3)
     );
     o.push_str("\n[r_fs]\n");
-    let _ = writeln!(o, "roll_deg = {}\npitch_deg = {}\nyaw_deg = {}", f(roll.to_degrees(), 6), f(pitch.to_degrees(), 6), f(yaw.to_degrees(), 6));
+    let _ = writeln!(
+        o,
+        "roll_deg = {}\npitch_deg = {}\nyaw_deg = {}",
+        f(roll.to_degrees(), 6),
+        f(pitch.to_degrees(), 6),
+        f(yaw.to_degrees(), 6)
+    );
     o.push_str("matrix = [");
     for i in 0..3 {
-        let _ = write!(o, "{}[{}, {}, {}]", if i > 0 { ", " } else { "" }, f(r[(i, 0)], 9), f(r[(i, 1)], 9), f(r[(i, 2)], 9));
+        let _ = write!(
+            o,
+            "{}[{}, {}, {}]",
+            if i > 0 { ", " } else { "" },
+            f(r[(i, 0)], 9),
+            f(r[(i, 1)], 9),
+            f(r[(i, 2)], 9)
+        );
     }
     o.push_str("]\n");
     let l = p.lever_f_m;
     let _ = writeln!(o, "lever_arm_f_m = [{}, {}, {}]", f(l.x, 4), f(l.y, 4), f(l.z, 4));
     let a = p.flexion_axis_f.into_inner();
-    let _ = writeln!(o, "# axis of the dorsi/plantar flexions of the dynamic trial, F (unit)\nflexion_axis_f = [{}, {}, {}]", f(a.x, 6), f(a.y, 6), f(a.z, 6));
+    let _ = writeln!(
+        o,
+        "# axis of the dorsi/plantar flexions of the dynamic trial, F (unit)\nflexion_axis_f = [{}, {}, {}]",
+        f(a.x, 6),
+        f(a.y, 6),
+        f(a.z, 6)
+    );
     o.push_str("\n[markers_placement_error_f_mm]\n");
     for (n, e) in &p.placement_error_m {
         let _ = writeln!(o, "{n} = [{}, {}, {}]", f(e.x * 1e3, 3), f(e.y * 1e3, 3), f(e.z * 1e3, 3));
@@ -346,7 +421,12 @@ pub struct CohortSummary {
 
 /// Simulate the cohort and write it under `out_dir`, one participant per rayon task. Refuses to
 /// overwrite any existing file unless `force`; `progress` is called once per finished participant.
-pub fn write_cohort(out_dir: &Path, cfg: &SimConfig, force: bool, progress: &(dyn Fn() + Sync)) -> Result<CohortSummary> {
+pub fn write_cohort(
+    out_dir: &Path,
+    cfg: &SimConfig,
+    force: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Result<CohortSummary> {
     if cfg.participants == 0 || cfg.participants > 99 {
         return Err(Error::Other(format!("--participants must be 1–99, got {}", cfg.participants)));
     }
@@ -377,7 +457,8 @@ pub fn write_cohort(out_dir: &Path, cfg: &SimConfig, force: bool, progress: &(dy
             for (rel, content) in session_files(cfg, &s) {
                 let path = out_dir.join(&rel);
                 if let Some(parent) = path.parent() {
-                    std::fs::create_dir_all(parent).map_err(|e| Error::file(parent, format!("cannot create folder: {e}")))?;
+                    std::fs::create_dir_all(parent)
+                        .map_err(|e| Error::file(parent, format!("cannot create folder: {e}")))?;
                 }
                 crate::export::write_file(&path, content.as_bytes(), force)?;
                 sum.files += 1;

@@ -382,7 +382,9 @@ pub fn walking_trial(
             }
             let line_x = if dir > 0.0 { x_line0 } else { x_line0 - 2.0 * TURN_RADIUS_M };
             let nh = Vector3::new(line_x + 0.012 * rng.normal(), next_y, 0.0);
-            let t_stride = p.stride_time_s / speed_factor(cond).sqrt() * (1.0 + 0.02 * rng.normal()) * if first { 1.1 } else { 1.0 };
+            let t_stride = p.stride_time_s / speed_factor(cond).sqrt()
+                * (1.0 + 0.02 * rng.normal())
+                * if first { 1.1 } else { 1.0 };
             if let Some(last) = falls.last_mut() {
                 last.stride_s = t_stride;
             }
@@ -443,9 +445,18 @@ pub fn walking_trial(
     let lift_h = 0.06;
     let h0 = falls[0].h;
     tl.push(t_lift, Motion::Still(flat(h0, yaw[0])));
-    tl.push(t_lift + 0.5, free_rest(t_lift, 0.5, (h0, yaw[0], 0.0), (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05)));
-    tl.push(t_lift + 0.8, Motion::Still(Pose { r_lab_f: ypr(yaw[0], -0.05, 0.0), p_lab_m: h0 + Vector3::new(0.0, 0.0, lift_h) }));
-    tl.push(t_lift + 1.3, free_rest(t_lift + 0.8, 0.5, (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05), (h0, yaw[0], 0.0)));
+    tl.push(
+        t_lift + 0.5,
+        free_rest(t_lift, 0.5, (h0, yaw[0], 0.0), (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05)),
+    );
+    tl.push(
+        t_lift + 0.8,
+        Motion::Still(Pose { r_lab_f: ypr(yaw[0], -0.05, 0.0), p_lab_m: h0 + Vector3::new(0.0, 0.0, lift_h) }),
+    );
+    tl.push(
+        t_lift + 1.3,
+        free_rest(t_lift + 0.8, 0.5, (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05), (h0, yaw[0], 0.0)),
+    );
     let still0_start = t_lift + 1.3;
     let t_walk = still0_start + 2.2;
     let th_hs = p.heel_strike_pitch_rad;
@@ -473,7 +484,13 @@ pub fn walking_trial(
         let t_to = t_ho + push_s;
         let mtp_f = Vector3::new(p.mtp_m, 0.0, 0.0);
         let theta = Quintic::hermite(t_ho, push_s, (0.0, 0.0, 0.0), (th_to, p.toe_off_rate_radps, 0.0));
-        let push = Motion::Pivot { yaw: yaw[k], axis_f: Vector3::y_axis(), theta, pivot_f: mtp_f, pivot_lab: falls[k].h + rz * mtp_f };
+        let push = Motion::Pivot {
+            yaw: yaw[k],
+            axis_f: Vector3::y_axis(),
+            theta,
+            pivot_f: mtp_f,
+            pivot_lab: falls[k].h + rz * mtp_f,
+        };
         let seg = super::gait::Segment { t0: t_ho, t1: t_to, motion: push.clone() };
         let st = state3(&|t| seg.pose(t).p_lab_m, t_to, 1e-4);
         tl.push(t_to, push);
@@ -510,7 +527,13 @@ pub fn walking_trial(
         let theta = Quintic::hermite(t_hs, rock_s, (-th_hs, omega_hs, 0.0), (0.0, 0.0, 0.0));
         tl.push(
             t_hs + rock_s,
-            Motion::Pivot { yaw: yaw[k + 1], axis_f: Vector3::y_axis(), theta, pivot_f: Vector3::zeros(), pivot_lab: hn },
+            Motion::Pivot {
+                yaw: yaw[k + 1],
+                axis_f: Vector3::y_axis(),
+                theta,
+                pivot_f: Vector3::zeros(),
+                pivot_lab: hn,
+            },
         );
         mid_start = t_hs + rock_s;
         t_ho = t_hs + if k + 2 < n { 0.38 * next_stride } else { 0.0 };

@@ -133,6 +133,8 @@ pub struct ImuSetup<'a> {
     /// Fixture yaw change accumulated before this trial, rad; and the drift rate, rad/s.
     pub drift0_rad: f64,
     pub drift_rate_radps: f64,
+    /// Express `dv` in the sensor frame at the end of each interval instead of its start.
+    pub dv_end_frame: bool,
 }
 
 /// Simulate the DOT file of one trial.
@@ -184,7 +186,8 @@ pub fn simulate_imu(plan: &TrialPlan, setup: &ImuSetup<'_>, rng: &mut Rng) -> Im
         let (_pose, q, p_s) = geom.at(t);
         let v = geom.vel_l(t);
         let mut dq = q_prev.inverse() * q;
-        let mut dv = q_prev.inverse() * (v - v_prev + Vector3::z() * (GRAVITY_MPS2 * dt));
+        let dv_l = v - v_prev + Vector3::z() * (GRAVITY_MPS2 * dt);
+        let mut dv = if setup.dv_end_frame { q.inverse() * dv_l } else { q_prev.inverse() * dv_l };
         // Heel-strike ringing (integrated exactly over the interval).
         if e.heel_strike_ringing_mps2 > 0.0 {
             while hs_idx < plan.heel_strikes_s.len() && plan.heel_strikes_s[hs_idx] + 0.2 < t - dt {
@@ -288,10 +291,8 @@ pub fn simulate_mocap(plan: &TrialPlan, setup: &ImuSetup<'_>, offset_s: f64, rng
     if plan.kind == TrialKind::Static {
         foot.push(("FMM".to_string(), p.markers.fmm));
     }
-    let cluster: Vec<(String, Vector3<f64>)> = CLUSTER_S_MM
-        .iter()
-        .map(|(n, c)| (n.to_string(), Vector3::new(c[0], c[1], c[2]) * 1e-3))
-        .collect();
+    let cluster: Vec<(String, Vector3<f64>)> =
+        CLUSTER_S_MM.iter().map(|(n, c)| (n.to_string(), Vector3::new(c[0], c[1], c[2]) * 1e-3)).collect();
     let mut names: Vec<String> = foot.iter().map(|(n, _)| n.clone()).collect();
     names.extend(cluster.iter().map(|(n, _)| n.clone()));
     let t0 = -offset_s;

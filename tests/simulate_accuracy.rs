@@ -106,8 +106,7 @@ fn run_cohort(dv_frame: simulate::DvFrame) -> Summary {
         ten_minute: TenMinute::None,
         dv_frame,
     };
-    let mut params = Params::default();
-    params.method = Method::Both;
+    let params = Params { method: Method::Both, ..Default::default() };
     let mut opt = Errs::default();
     let mut dyn_ = Errs::default();
     let mut opt_sensor = Vec::new();

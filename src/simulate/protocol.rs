@@ -480,7 +480,7 @@ pub fn walking_trial(
         mid[k] = 0.5 * (mid_start + t_ho);
         tl.push(t_ho, Motion::Still(pose_k));
         // Push-off about the metatarsal heads.
-        let push_s = if k == 0 { 0.22 * t_stride } else { 0.22 * t_stride };
+        let push_s = 0.22 * t_stride;
         let t_to = t_ho + push_s;
         let mtp_f = Vector3::new(p.mtp_m, 0.0, 0.0);
         let theta = Quintic::hermite(t_ho, push_s, (0.0, 0.0, 0.0), (th_to, p.toe_off_rate_radps, 0.0));

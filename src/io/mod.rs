@@ -1,16 +1,148 @@
 //! Readers for the files labs bring (reading only): Movella DOT CSV, Xsens MT Manager text,
 //! Qualisys TSV, C3D, and the `session.toml` manifest.
+//!
+//! Entry points: [`read_imu`] and [`read_mocap`] detect the format from the content; [`load_path`] opens a
+//! manifest, a session folder, a cohort folder or a single IMU file. Every error names the file, the line and
+//! the column ([`crate::Error::Parse`]) and says what was expected; no reader panics on input.
+
+pub mod c3d;
+pub mod dot;
+pub mod manifest;
+pub mod mtmanager;
+pub mod qtm;
+pub(crate) mod text;
+pub(crate) mod xsens;
+
+pub use manifest::{load_cohort, load_session};
+pub use xsens::{MATRIX_ORTHONORMAL_TOLERANCE, QUAT_NORM_TOLERANCE, RATE_MISMATCH_FRACTION};
 
 use crate::error::{Error, Result};
-use crate::model::{ImuRecording, MocapRecording};
+use crate::model::{Cohort, ImuRecording, MocapRecording, Session};
 use std::path::Path;
 
-/// Read an IMU file, detecting its format from its content.
-pub fn read_imu(path: &Path) -> Result<ImuRecording> {
-    Err(Error::file(path, "IMU reader not implemented yet"))
+/// IMU file formats fpalab reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImuFormat {
+    /// Movella DOT CSV (app or SDK export).
+    Dot,
+    /// Xsens MT Manager `.txt` export.
+    MtManager,
 }
 
-/// Read a mocap file (Qualisys TSV or C3D), detecting its format.
+/// Mocap file formats fpalab reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MocapFormat {
+    /// Qualisys Track Manager TSV.
+    Qtm,
+    /// C3D (Intel, DEC or SGI/MIPS processor formats, integer or float storage).
+    C3d,
+}
+
+/// Detect the IMU format from the file's first lines. `None` when neither a DOT nor an MT Manager header
+/// row is found.
+pub fn detect_imu_format(bytes: &[u8]) -> Option<ImuFormat> {
+    let head = &bytes[..bytes.len().min(1 << 16)];
+    let text = String::from_utf8_lossy(head);
+    for line in text.lines().take(80) {
+        let l = line.trim_start_matches('\u{feff}').trim();
+        if l.is_empty() {
+            continue;
+        }
+        if l.starts_with("//") {
+            return Some(ImuFormat::MtManager);
+        }
+        if dot::is_header_line(l) {
+            return Some(if l.contains('\t') && !l.contains(',') { ImuFormat::MtManager } else { ImuFormat::Dot });
+        }
+    }
+    None
+}
+
+/// Detect the mocap format: C3D by its header (parameter-block pointer and the `0x50` key), else QTM TSV.
+pub fn detect_mocap_format(bytes: &[u8]) -> Option<MocapFormat> {
+    if c3d::looks_like_c3d(bytes) {
+        return Some(MocapFormat::C3d);
+    }
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(1 << 16)]);
+    if qtm::looks_like_qtm(&head) || head.lines().next().is_some_and(|l| l.contains('\t')) {
+        return Some(MocapFormat::Qtm);
+    }
+    None
+}
+
+/// Read an IMU file (Movella DOT CSV or Xsens MT Manager text), detecting its format from its content.
+/// Everything is in SI units and the frames documented on [`ImuRecording`].
+pub fn read_imu(path: &Path) -> Result<ImuRecording> {
+    let bytes = read_bytes(path)?;
+    parse_imu(path, &bytes)
+}
+
+/// Parse IMU file bytes (format detected); `path` is used in messages.
+pub fn parse_imu(path: &Path, bytes: &[u8]) -> Result<ImuRecording> {
+    match detect_imu_format(bytes) {
+        Some(ImuFormat::Dot) => dot::parse(path, bytes),
+        Some(ImuFormat::MtManager) => mtmanager::parse(path, bytes),
+        None => {
+            // Let the DOT reader word the error (empty file, no header row, …).
+            dot::parse(path, bytes).and(Err(Error::parse(path, 1, 1, "not a recognised IMU file")))
+        }
+    }
+}
+
+/// Read a mocap file (Qualisys TSV or C3D), detecting its format from its content. Positions in metres,
+/// lab frame; missing samples are `None`.
 pub fn read_mocap(path: &Path) -> Result<MocapRecording> {
-    Err(Error::file(path, "mocap reader not implemented yet"))
+    let bytes = read_bytes(path)?;
+    parse_mocap(path, &bytes)
+}
+
+/// Parse mocap file bytes (format detected); `path` is used in messages.
+pub fn parse_mocap(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
+    match detect_mocap_format(bytes) {
+        Some(MocapFormat::C3d) => c3d::parse(path, bytes),
+        Some(MocapFormat::Qtm) => qtm::parse(path, bytes, &qtm::QtmOptions::default()),
+        None => {
+            if bytes.iter().all(|b| b.is_ascii_whitespace()) {
+                return Err(Error::parse(path, 1, 1, "the file is empty: expected a Qualisys TSV or C3D file"));
+            }
+            Err(Error::parse(path, 1, 1, "not a recognised mocap file: expected a Qualisys TSV export or a C3D file"))
+        }
+    }
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    if path.is_dir() {
+        return Err(Error::file(path, "is a folder, expected a file"));
+    }
+    std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))
+}
+
+/// What a path given on the command line or in the GUI holds.
+#[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // made once per user action; boxing would only make matching clumsier
+pub enum Loaded {
+    /// A `session.toml`, or a folder holding one.
+    Session(Session),
+    /// A folder whose sub-folders hold one `session.toml` each.
+    Cohort(Cohort),
+    /// A single IMU file without a manifest (the side comes from the command line).
+    ImuFile(ImuRecording),
+}
+
+/// Open a manifest, a session folder, a cohort folder or a single IMU file.
+pub fn load_path(path: &Path) -> Result<Loaded> {
+    if !path.exists() {
+        return Err(Error::file(path, "does not exist"));
+    }
+    if path.is_dir() {
+        let manifest = path.join(manifest::MANIFEST_NAME);
+        if manifest.is_file() {
+            return load_session(&manifest).map(Loaded::Session);
+        }
+        return load_cohort(path).map(Loaded::Cohort);
+    }
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return load_session(path).map(Loaded::Session);
+    }
+    read_imu(path).map(Loaded::ImuFile)
 }

@@ -1,0 +1,275 @@
+//! The session manifest `session.toml` and cohorts (a folder whose sub-folders hold one `session.toml` each).
+//!
+//! ```toml
+//! participant = "P01"
+//! side = "right"                 # instrumented foot: left | right
+//! [calibration]
+//! static_imu = "static.csv"
+//! static_mocap = "static.tsv"
+//! dynamic_imu = "dynamic.csv"
+//! fixture_yaw_offset_deg = 0.0
+//! [markers]
+//! heel = "HEE"
+//! first_metatarsal = "FM1"
+//! fifth_metatarsal = "FM5"
+//! second_metatarsal = "FM2"
+//! between_metatarsals = "FMM"
+//! toe = "TOE"                     # optional
+//! [markers.sensor_cluster]        # sensor frame S, mm
+//! CL1 = [25.0, 18.0, 20.0]
+//! [lab]                           # optional, see model::LabSettings
+//! walkway_min_m = -0.6
+//! walkway_max_m = 1.5
+//! [[trial]]
+//! name = "NW"
+//! condition = "natural"           # natural | toe-in | toe-out | mixed
+//! imu = "nw.csv"
+//! mocap = "nw.tsv"                # optional
+//! sync_offset_s = 0.0             # optional: mocap time = IMU time + offset
+//! ```
+//!
+//! Paths are relative to the manifest's folder. Unknown keys are errors that name the key; a named file
+//! that does not exist is an error naming the manifest, the line and the key.
+
+use crate::error::{Error, Result};
+use crate::model::{CalibrationFiles, Cohort, Condition, LabSettings, MarkerNames, Session, Side, TrialSpec};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// The manifest's file name inside a session folder.
+pub const MANIFEST_NAME: &str = "session.toml";
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSession {
+    participant: String,
+    side: Spanned<String>,
+    #[serde(default)]
+    calibration: Option<RawCalibration>,
+    #[serde(default)]
+    markers: Option<RawMarkers>,
+    #[serde(default)]
+    lab: Option<LabSettings>,
+    #[serde(default, rename = "trial")]
+    trials: Vec<RawTrial>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCalibration {
+    static_imu: Option<Spanned<String>>,
+    static_mocap: Option<Spanned<String>>,
+    dynamic_imu: Option<Spanned<String>>,
+    #[serde(default)]
+    fixture_yaw_offset_deg: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMarkers {
+    #[serde(default)]
+    heel: Option<String>,
+    first_metatarsal: Option<String>,
+    fifth_metatarsal: Option<String>,
+    second_metatarsal: Option<String>,
+    between_metatarsals: Option<String>,
+    toe: Option<String>,
+    #[serde(default)]
+    sensor_cluster: BTreeMap<String, Spanned<[f64; 3]>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTrial {
+    name: Spanned<String>,
+    #[serde(default)]
+    condition: Option<Spanned<String>>,
+    imu: Spanned<String>,
+    mocap: Option<Spanned<String>>,
+    sync_offset_s: Option<Spanned<f64>>,
+}
+
+/// 1-based (line, column) of byte offset `at` in `text`.
+fn line_col(text: &str, at: usize) -> (usize, usize) {
+    let at = at.min(text.len());
+    let mut b = at;
+    while b > 0 && !text.is_char_boundary(b) {
+        b -= 1;
+    }
+    let before = &text[..b];
+    let line = before.bytes().filter(|&c| c == b'\n').count() + 1;
+    let line_start = before.rfind('\n').map(|p| p + 1).unwrap_or(0);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+/// Read and check a `session.toml`; paths become absolute (joined to the manifest's folder) and must exist.
+pub fn load_session(path: &Path) -> Result<Session> {
+    let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the manifest: {e}")))?;
+    parse_session(path, &bytes, true)
+}
+
+/// Parse manifest bytes; `path` names the manifest in messages and its folder resolves relative paths.
+/// With `check_files`, every named file must exist.
+pub fn parse_session(path: &Path, bytes: &[u8], check_files: bool) -> Result<Session> {
+    let text = std::str::from_utf8(bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)).map_err(|e| {
+        let (l, c) = line_col(&String::from_utf8_lossy(bytes), e.valid_up_to());
+        Error::parse(path, l, c, "the manifest is not valid UTF-8 text")
+    })?;
+    let raw: RawSession = toml::from_str(text).map_err(|e| {
+        let (l, c) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+        Error::parse(path, l, c, e.message().trim().to_string())
+    })?;
+    let at = |span: std::ops::Range<usize>, msg: String| {
+        let (l, c) = line_col(text, span.start);
+        Error::parse(path, l, c, msg)
+    };
+    let root = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let resolve = |key: &str, v: &Spanned<String>| -> Result<PathBuf> {
+        let s = v.get_ref();
+        if s.trim().is_empty() {
+            return Err(at(v.span(), format!("{key}: expected a file path, found an empty string")));
+        }
+        let p = Path::new(s);
+        let full = if p.is_absolute() { p.to_path_buf() } else { root.join(p) };
+        if check_files && !full.is_file() {
+            return Err(at(
+                v.span(),
+                format!(
+                    "{key} = \"{s}\": the file does not exist (looked for {}; paths are relative to the manifest)",
+                    full.display()
+                ),
+            ));
+        }
+        Ok(full)
+    };
+
+    let side: Side = raw.side.get_ref().parse().map_err(|m: String| at(raw.side.span(), format!("side: {m}")))?;
+    if raw.participant.trim().is_empty() {
+        return Err(Error::parse(path, 1, 1, "participant: expected a non-empty participant id"));
+    }
+
+    let mut calibration = CalibrationFiles::default();
+    if let Some(c) = &raw.calibration {
+        calibration.static_imu = c.static_imu.as_ref().map(|v| resolve("calibration.static_imu", v)).transpose()?;
+        calibration.static_mocap =
+            c.static_mocap.as_ref().map(|v| resolve("calibration.static_mocap", v)).transpose()?;
+        calibration.dynamic_imu = c.dynamic_imu.as_ref().map(|v| resolve("calibration.dynamic_imu", v)).transpose()?;
+        if let Some(y) = &c.fixture_yaw_offset_deg {
+            if !y.get_ref().is_finite() || y.get_ref().abs() > 180.0 {
+                return Err(at(
+                    y.span(),
+                    format!(
+                        "calibration.fixture_yaw_offset_deg: expected degrees in [-180, 180], found {}",
+                        y.get_ref()
+                    ),
+                ));
+            }
+            calibration.fixture_yaw_offset_deg = *y.get_ref();
+        }
+    }
+
+    let mut markers = MarkerNames::default();
+    if let Some(m) = raw.markers {
+        markers.heel = m.heel.unwrap_or_default();
+        markers.first_metatarsal = m.first_metatarsal;
+        markers.fifth_metatarsal = m.fifth_metatarsal;
+        markers.second_metatarsal = m.second_metatarsal;
+        markers.between_metatarsals = m.between_metatarsals;
+        markers.toe = m.toe;
+        for (name, xyz) in m.sensor_cluster {
+            if xyz.get_ref().iter().any(|v| !v.is_finite()) {
+                return Err(at(
+                    xyz.span(),
+                    format!("markers.sensor_cluster.{name}: expected three finite numbers (mm)"),
+                ));
+            }
+            markers.sensor_cluster.insert(name, *xyz.get_ref());
+        }
+    }
+
+    let lab = raw.lab.unwrap_or_default();
+    if !(lab.walkway_min_m.is_finite() && lab.walkway_max_m.is_finite() && lab.walkway_min_m < lab.walkway_max_m)
+        || lab.walkway_axis > 1
+    {
+        return Err(Error::parse(
+            path,
+            1,
+            1,
+            format!(
+                "lab: expected walkway_min_m < walkway_max_m (finite, m) and walkway_axis 0 (x) or 1 (y), found {} .. {}, axis {}",
+                lab.walkway_min_m, lab.walkway_max_m, lab.walkway_axis
+            ),
+        ));
+    }
+
+    let mut trials = Vec::with_capacity(raw.trials.len());
+    for (i, t) in raw.trials.iter().enumerate() {
+        let name = t.name.get_ref().clone();
+        if name.trim().is_empty() {
+            return Err(at(t.name.span(), format!("trial #{}: name must not be empty", i + 1)));
+        }
+        if trials.iter().any(|x: &TrialSpec| x.name == name) {
+            return Err(at(t.name.span(), format!("trial name \"{name}\" appears twice; trial names must be unique")));
+        }
+        let condition = match &t.condition {
+            Some(c) => c.get_ref().parse::<Condition>().map_err(|m| at(c.span(), format!("trial \"{name}\": {m}")))?,
+            None => Condition::Natural,
+        };
+        let imu = resolve(&format!("trial \"{name}\" imu"), &t.imu)?;
+        let mocap = t.mocap.as_ref().map(|v| resolve(&format!("trial \"{name}\" mocap"), v)).transpose()?;
+        let sync_offset_s = match &t.sync_offset_s {
+            Some(v) if !v.get_ref().is_finite() => {
+                return Err(at(v.span(), format!("trial \"{name}\" sync_offset_s: expected a finite number of s")))
+            }
+            Some(v) => Some(*v.get_ref()),
+            None => None,
+        };
+        trials.push(TrialSpec { name, condition, imu, mocap, sync_offset_s });
+    }
+
+    Ok(Session {
+        manifest_path: path.to_path_buf(),
+        participant: raw.participant,
+        side,
+        calibration,
+        markers,
+        lab,
+        trials,
+    })
+}
+
+/// Load every `<dir>/<sub>/session.toml`, sub-folders in name order. Sub-folders without a manifest are
+/// skipped; a folder with none is an error, and so are two sessions of the same participant.
+pub fn load_cohort(dir: &Path) -> Result<Cohort> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| Error::file(dir, format!("cannot list the cohort folder: {e}")))?;
+    let mut subs: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir() && p.join(MANIFEST_NAME).is_file())
+        .collect();
+    subs.sort();
+    if subs.is_empty() {
+        return Err(Error::file(
+            dir,
+            format!("not a cohort: no sub-folder holds a {MANIFEST_NAME} (and the folder itself has none)"),
+        ));
+    }
+    let mut sessions: Vec<Session> = Vec::with_capacity(subs.len());
+    for s in subs {
+        let session = load_session(&s.join(MANIFEST_NAME))?;
+        if let Some(other) = sessions.iter().find(|o| o.participant == session.participant) {
+            return Err(Error::file(
+                &session.manifest_path,
+                format!(
+                    "participant \"{}\" also appears in {}; each session folder must hold a different participant",
+                    session.participant,
+                    other.manifest_path.display()
+                ),
+            ));
+        }
+        sessions.push(session);
+    }
+    Ok(Cohort { root: dir.to_path_buf(), sessions })
+}

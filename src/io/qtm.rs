@@ -1,0 +1,498 @@
+//! Qualisys Track Manager TSV export (QTM 2014–2026): `KEY<TAB>value` header lines (all optional),
+//! `EVENT` lines, `MARKER_NAMES` (names may contain spaces), optional `TRAJECTORY_TYPES`, the optional
+//! `Frame<TAB>Time<TAB>M1 X…` column line (often with a trailing TAB), CRLF or LF.
+//!
+//! After reading: positions in metres, lab frame (the file's mm × 0.001); a marker is missing (`None`)
+//! where the file writes `0 0 0`, an empty cell, `NaN` or `NA`; time is `(Frame − 1) / FREQUENCY` s.
+
+use super::text::{self, column_of, parse_f64, show, Text};
+use crate::error::{Error, Result};
+use crate::model::{MarkerTrajectory, MocapEvent, MocapRecording, SourceInfo};
+use nalgebra::Vector3;
+use std::path::Path;
+
+/// Format name shown to users.
+pub const FORMAT: &str = "Qualisys TSV";
+
+/// What to assume for a file that does not say it itself (a TSV exported without its header).
+#[derive(Debug, Clone, Default)]
+pub struct QtmOptions {
+    /// Marker names, in column order. Override `MARKER_NAMES` if the file has it.
+    pub marker_names: Option<Vec<String>>,
+    /// Frame rate, Hz. Used when the file has no `FREQUENCY` line (overrides it if given).
+    pub rate_hz: Option<f64>,
+}
+
+/// Read a QTM TSV export.
+pub fn read(path: &Path) -> Result<MocapRecording> {
+    read_with_options(path, &QtmOptions::default())
+}
+
+/// Read a QTM TSV export whose header lacks (or should not be trusted for) the marker names. The rate comes
+/// from `FREQUENCY` or the `Time` column; for a file with neither use [`read_with_options`] with `rate_hz`.
+pub fn read_with_marker_names<S: AsRef<str>>(path: &Path, names: &[S]) -> Result<MocapRecording> {
+    let opts = QtmOptions { marker_names: Some(names.iter().map(|s| s.as_ref().to_string()).collect()), rate_hz: None };
+    read_with_options(path, &opts)
+}
+
+/// Read a QTM TSV export with explicit marker names and/or rate.
+pub fn read_with_options(path: &Path, opts: &QtmOptions) -> Result<MocapRecording> {
+    let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
+    parse(path, &bytes, opts)
+}
+
+/// The file's first line looks like a QTM TSV (header key or numeric TAB-separated data).
+pub(crate) fn looks_like_qtm(text: &str) -> bool {
+    let first = text.trim_start_matches('\u{feff}').lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+    let key = first.split('\t').next().unwrap_or("").trim();
+    (is_header_key(key) && first.contains('\t')) || key.eq_ignore_ascii_case("Frame")
+}
+
+fn is_header_key(s: &str) -> bool {
+    !s.is_empty()
+        && s.as_bytes()[0].is_ascii_uppercase()
+        && s.bytes().all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_')
+}
+
+fn is_missing_text(s: &str) -> bool {
+    s.is_empty()
+        || s.eq_ignore_ascii_case("nan")
+        || s.eq_ignore_ascii_case("na")
+        || s.eq_ignore_ascii_case("-nan")
+        || s.eq_ignore_ascii_case("null")
+}
+
+/// How the data columns start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Lead {
+    None,
+    Frame,
+    FrameTime,
+}
+
+impl Lead {
+    fn width(self) -> usize {
+        match self {
+            Lead::None => 0,
+            Lead::Frame => 1,
+            Lead::FrameTime => 2,
+        }
+    }
+}
+
+/// Parse QTM TSV bytes; `path` is used in messages only.
+pub fn parse(path: &Path, bytes: &[u8], opts: &QtmOptions) -> Result<MocapRecording> {
+    let t: Text = text::decode(path, bytes)?;
+    let mut rec = MocapRecording {
+        source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect: Vec::new() },
+        ..Default::default()
+    };
+    let mut lines = text::lines(&t.text).peekable();
+    let mut f: Vec<(usize, &str)> = Vec::with_capacity(64);
+
+    let mut header_keys = 0usize;
+    let mut n_frames_stated: Option<(usize, usize)> = None; // value, line
+    let mut n_markers_stated: Option<(usize, usize)> = None;
+    let mut frequency: Option<f64> = None;
+    let mut names_from_header: Option<(Vec<String>, usize)> = None;
+    let mut raw_events: Vec<(String, i64, usize)> = Vec::new();
+    let mut had_types = false;
+
+    // Header lines.
+    while let Some(&(ln, line)) = lines.peek() {
+        if line.trim().is_empty() {
+            lines.next();
+            continue;
+        }
+        text::split_fields(line, b'\t', &mut f);
+        let key = f[0].1;
+        if !is_header_key(key) {
+            break;
+        }
+        lines.next();
+        header_keys += 1;
+        let mut values: Vec<&str> = f[1..].iter().map(|x| x.1).collect();
+        while values.last().is_some_and(|v| v.is_empty()) {
+            values.pop();
+        }
+        let value_col = f.get(1).map(|x| column_of(line, x.0)).unwrap_or(column_of(line, line.len()));
+        let int_value = |what: &str| -> Result<usize> {
+            values.first().and_then(|v| v.parse::<usize>().ok()).ok_or_else(|| {
+                Error::parse(
+                    path,
+                    ln,
+                    value_col,
+                    format!("{what}: expected a whole number, found {}", show(values.first().unwrap_or(&""))),
+                )
+            })
+        };
+        match key {
+            "NO_OF_FRAMES" => n_frames_stated = Some((int_value(key)?, ln)),
+            "NO_OF_MARKERS" => n_markers_stated = Some((int_value(key)?, ln)),
+            "FREQUENCY" => {
+                let v = values.first().and_then(|v| parse_f64(v)).filter(|v| v.is_finite() && *v > 0.0);
+                frequency = Some(v.ok_or_else(|| {
+                    Error::parse(
+                        path,
+                        ln,
+                        value_col,
+                        format!(
+                            "FREQUENCY: expected a positive rate in Hz, found {}",
+                            show(values.first().unwrap_or(&""))
+                        ),
+                    )
+                })?);
+            }
+            "MARKER_NAMES" => {
+                names_from_header = Some((values.iter().map(|s| s.to_string()).collect(), ln));
+            }
+            "TRAJECTORY_TYPES" => had_types = true,
+            "EVENT" => {
+                // EVENT <label> <frame> <time>
+                let frame = values.get(1).and_then(|v| v.parse::<i64>().ok());
+                match (values.first(), frame) {
+                    (Some(label), Some(frame)) => raw_events.push((label.to_string(), frame, ln)),
+                    _ => {
+                        return Err(Error::parse(
+                            path,
+                            ln,
+                            value_col,
+                            "EVENT: expected `EVENT<TAB>label<TAB>frame<TAB>time` with a whole frame number",
+                        ))
+                    }
+                }
+            }
+            "DATA_INCLUDED" => {
+                let v = values.first().copied().unwrap_or("");
+                if !v.eq_ignore_ascii_case("3D") {
+                    return Err(Error::parse(
+                        path,
+                        ln,
+                        value_col,
+                        format!("DATA_INCLUDED: expected `3D` marker data, found {}", show(v)),
+                    ));
+                }
+                rec.metadata.insert(key.to_string(), v.to_string());
+            }
+            _ => {
+                rec.metadata.insert(key.to_string(), values.join(" "));
+            }
+        }
+    }
+
+    // Optional column header line `Frame Time M1 X M1 Y M1 Z …`.
+    let mut lead: Option<Lead> = None;
+    let mut names_from_columns: Option<Vec<String>> = None;
+    let mut column_line_trailing_tab = false;
+    if let Some(&(ln, line)) = lines.peek() {
+        text::split_fields(line, b'\t', &mut f);
+        let first = f[0].1;
+        if first.eq_ignore_ascii_case("Frame") || first.eq_ignore_ascii_case("Time") {
+            lines.next();
+            column_line_trailing_tab = line.ends_with('\t');
+            let mut cols: Vec<&str> = f.iter().map(|x| x.1).collect();
+            while cols.last().is_some_and(|c| c.is_empty()) {
+                cols.pop();
+            }
+            let l = if first.eq_ignore_ascii_case("Frame") {
+                if cols.get(1).is_some_and(|c| c.eq_ignore_ascii_case("Time")) {
+                    Lead::FrameTime
+                } else {
+                    Lead::Frame
+                }
+            } else {
+                return Err(Error::parse(path, ln, 1, "column header: expected `Frame` as the first column"));
+            };
+            let rest = &cols[l.width()..];
+            if !rest.len().is_multiple_of(3) {
+                return Err(Error::parse(
+                    path,
+                    ln,
+                    1,
+                    format!(
+                        "column header: expected three columns (X, Y, Z) per marker after Frame/Time, found {}",
+                        rest.len()
+                    ),
+                ));
+            }
+            let mut names = Vec::with_capacity(rest.len() / 3);
+            for tri in rest.chunks_exact(3) {
+                let base = tri[0].strip_suffix(" X").unwrap_or(tri[0]);
+                names.push(base.trim().to_string());
+            }
+            names_from_columns = Some(names);
+            lead = Some(l);
+        }
+    }
+
+    // Marker names: options, MARKER_NAMES, the column line — or a clear error.
+    let names: Vec<String> = if let Some(n) = &opts.marker_names {
+        n.clone()
+    } else if let Some((n, _)) = &names_from_header {
+        n.clone()
+    } else if let Some(n) = &names_from_columns {
+        n.clone()
+    } else {
+        return Err(Error::parse(
+            path,
+            1,
+            1,
+            "no QTM header: the file has no MARKER_NAMES line and no `Frame Time …` column line, so the marker \
+             names are unknown (it was exported with the TSV header options off). Re-export from QTM with the \
+             header included, or pass the names: `fpalab inspect --marker-names A,B,C --rate-hz 300 FILE`, or in \
+             code `fpalab::io::qtm::read_with_options(path, &QtmOptions { marker_names: Some(names), rate_hz: \
+             Some(300.0) })` (`read_with_marker_names(path, &names)` when the file states its rate)",
+        ));
+    };
+    if names.is_empty() {
+        return Err(Error::parse(
+            path,
+            names_from_header.as_ref().map(|x| x.1).unwrap_or(1),
+            1,
+            "MARKER_NAMES: expected at least one marker name",
+        ));
+    }
+    if let (Some((k, ln)), Some((hn, _))) = (n_markers_stated, &names_from_header) {
+        if k != hn.len() {
+            return Err(Error::parse(
+                path,
+                ln,
+                1,
+                format!("NO_OF_MARKERS says {k} but MARKER_NAMES lists {} name(s)", hn.len()),
+            ));
+        }
+    }
+    if let Some(cn) = &names_from_columns {
+        if cn.len() != names.len() {
+            return Err(Error::parse(
+                path,
+                1,
+                1,
+                format!("the column line has {} marker(s) but {} marker name(s) are given", cn.len(), names.len()),
+            ));
+        }
+    }
+    let n_markers = names.len();
+    let rate_given = opts.rate_hz.or(frequency);
+
+    // Data rows.
+    let mut positions: Vec<Vec<Option<Vector3<f64>>>> = vec![Vec::new(); n_markers];
+    let mut frames: Vec<i64> = Vec::new();
+    let mut file_times: Vec<f64> = Vec::new();
+    let mut first_data_line = None;
+    let mut missing_points = 0usize;
+    for (ln, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        text::split_fields(line, b'\t', &mut f);
+        let l = match lead {
+            Some(l) => l,
+            None => {
+                // No column line: infer Frame/Time from the field count of the first row.
+                let mut nf = f.len();
+                while nf > 0 && f[nf - 1].1.is_empty() && nf > 3 * n_markers {
+                    nf -= 1;
+                }
+                let l = match nf.checked_sub(3 * n_markers) {
+                    Some(0) => Lead::None,
+                    Some(1) => Lead::Frame,
+                    Some(2) => Lead::FrameTime,
+                    _ => {
+                        return Err(Error::parse(
+                            path,
+                            ln,
+                            1,
+                            format!(
+                                "expected {} fields (3 per marker for {n_markers} marker(s), optionally preceded by \
+                                 Frame and Time), found {}",
+                                3 * n_markers,
+                                f.len()
+                            ),
+                        ))
+                    }
+                };
+                lead = Some(l);
+                l
+            }
+        };
+        first_data_line.get_or_insert(ln);
+        let want = l.width() + 3 * n_markers;
+        if f.len() < want {
+            return Err(Error::parse(
+                path,
+                ln,
+                column_of(line, line.len()),
+                format!(
+                    "truncated row: {} field(s), expected {want} ({}3 per marker for {n_markers} marker(s))",
+                    f.len(),
+                    match l {
+                        Lead::None => "",
+                        Lead::Frame => "Frame, ",
+                        Lead::FrameTime => "Frame, Time, ",
+                    }
+                ),
+            ));
+        }
+        if let Some(extra) = f[want..].iter().find(|x| !x.1.is_empty()) {
+            return Err(Error::parse(
+                path,
+                ln,
+                column_of(line, extra.0),
+                format!("expected {want} fields, found more: {}", show(extra.1)),
+            ));
+        }
+        if l != Lead::None {
+            let (off, cell) = f[0];
+            let frame = cell
+                .parse::<i64>()
+                .ok()
+                .or_else(|| parse_f64(cell).filter(|v| v.fract() == 0.0 && v.abs() < 1e15).map(|v| v as i64))
+                .ok_or_else(|| {
+                    Error::parse(
+                        path,
+                        ln,
+                        column_of(line, off),
+                        format!("Frame: expected a whole frame number, found {}", show(cell)),
+                    )
+                })?;
+            if let Some(&prev) = frames.last() {
+                if frame <= prev {
+                    return Err(Error::parse(
+                        path,
+                        ln,
+                        column_of(line, off),
+                        format!("frame numbers go backwards: frame {frame} follows frame {prev}; expected increasing frames"),
+                    ));
+                }
+            }
+            frames.push(frame);
+            if l == Lead::FrameTime {
+                let (off, cell) = f[1];
+                let t = parse_f64(cell).filter(|v| v.is_finite()).ok_or_else(|| {
+                    Error::parse(
+                        path,
+                        ln,
+                        column_of(line, off),
+                        format!("Time: expected a time in s, found {}", show(cell)),
+                    )
+                })?;
+                file_times.push(t);
+            }
+        } else {
+            frames.push(frames.len() as i64 + 1);
+        }
+        let base = l.width();
+        for (m, pos) in positions.iter_mut().enumerate() {
+            let mut xyz = [0.0f64; 3];
+            let mut missing = false;
+            for (k, v) in xyz.iter_mut().enumerate() {
+                let (off, cell) = f[base + 3 * m + k];
+                if is_missing_text(cell) {
+                    missing = true;
+                    continue;
+                }
+                let x = parse_f64(cell).ok_or_else(|| {
+                    Error::parse(
+                        path,
+                        ln,
+                        column_of(line, off),
+                        format!(
+                            "marker {} {}: expected a position in mm (or empty / NaN / NA for a missing marker), found {}",
+                            show(&names[m]),
+                            ["X", "Y", "Z"][k],
+                            show(cell)
+                        ),
+                    )
+                })?;
+                if !x.is_finite() {
+                    missing = true;
+                }
+                *v = x;
+            }
+            if missing || (xyz[0] == 0.0 && xyz[1] == 0.0 && xyz[2] == 0.0) {
+                missing_points += 1;
+                pos.push(None);
+            } else {
+                pos.push(Some(Vector3::new(xyz[0], xyz[1], xyz[2]) * 1e-3));
+            }
+        }
+    }
+
+    let n = frames.len();
+    if n == 0 {
+        return Err(Error::parse(
+            path,
+            header_keys.max(1),
+            1,
+            "header but no data rows: expected one row of marker positions per frame",
+        ));
+    }
+    if let Some((k, ln)) = n_frames_stated {
+        if k != n {
+            return Err(Error::parse(
+                path,
+                ln,
+                1,
+                format!("NO_OF_FRAMES says {k} but the file has {n} data row(s): the file is truncated or edited"),
+            ));
+        }
+    }
+    let rate = match rate_given {
+        Some(r) if r.is_finite() && r > 0.0 => r,
+        Some(r) => return Err(Error::parse(path, 1, 1, format!("rate must be a positive number of Hz, got {r}"))),
+        None => {
+            let dts: Vec<f64> = file_times.windows(2).map(|w| w[1] - w[0]).collect();
+            match text::median(&dts) {
+                Some(dt) if dt > 0.0 => {
+                    rec.metadata.insert("rate_source".into(), "median step of the Time column".into());
+                    1.0 / dt
+                }
+                _ => {
+                    return Err(Error::parse(
+                        path,
+                        first_data_line.unwrap_or(1),
+                        1,
+                        "no FREQUENCY line and no Time column: the frame rate is unknown; pass it with \
+                         `--rate-hz` (CLI) or `QtmOptions { rate_hz: Some(..) }` with `qtm::read_with_options`",
+                    ))
+                }
+            }
+        }
+    };
+
+    rec.rate_hz = rate;
+    rec.time_s = frames.iter().map(|&fr| (fr - 1) as f64 / rate).collect();
+    rec.markers =
+        names.into_iter().zip(positions).map(|(name, positions_m)| MarkerTrajectory { name, positions_m }).collect();
+    rec.events = raw_events
+        .into_iter()
+        .map(|(label, frame, _)| MocapEvent { label, time_s: (frame - 1) as f64 / rate, frame: Some(frame) })
+        .collect();
+    rec.metadata.insert("missing_points".into(), missing_points.to_string());
+    let d = &mut rec.source.dialect;
+    if header_keys > 0 {
+        d.push(format!("QTM header: {header_keys} line(s)"));
+    } else {
+        d.push("no QTM header (marker names given by the caller)".into());
+    }
+    if !rec.events.is_empty() {
+        d.push(format!("{} EVENT line(s)", rec.events.len()));
+    }
+    if had_types {
+        d.push("TRAJECTORY_TYPES line".into());
+    }
+    match lead {
+        Some(Lead::FrameTime) => d.push("Frame and Time columns".into()),
+        Some(Lead::Frame) => d.push("Frame column, no Time column".into()),
+        _ => d.push("no Frame/Time columns (frame = row number)".into()),
+    }
+    if names_from_columns.is_some() {
+        d.push(if column_line_trailing_tab { "column line with trailing TAB".into() } else { "column line".into() });
+    }
+    d.push(if t.crlf { "CRLF line endings".into() } else { "LF line endings".into() });
+    if t.had_bom {
+        d.push("UTF-8 BOM".into());
+    }
+    Ok(rec)
+}

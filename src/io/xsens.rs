@@ -27,10 +27,11 @@ pub(crate) enum Vendor {
 }
 
 impl Vendor {
-    fn sample_time_fine_s(self) -> f64 {
+    /// `SampleTimeFine` ticks per second.
+    fn ticks_per_s(self) -> f64 {
         match self {
-            Vendor::Dot => 1e-6,
-            Vendor::MtManager => 1e-4,
+            Vendor::Dot => 1e6,
+            Vendor::MtManager => 1e4,
         }
     }
     fn gyr_to_radps(self) -> f64 {
@@ -357,6 +358,9 @@ pub(crate) fn parse_body<'a>(
                     gap_rows.push(counters.len());
                 }
             }
+            if prev_pc.is_none() {
+                pc_acc = raw;
+            }
             prev_pc = Some((raw, ln));
             counters.push(pc_acc);
             if time_from_counter {
@@ -494,19 +498,19 @@ pub(crate) fn parse_body<'a>(
         let t0 = ticks[0];
         (ticks.iter().map(|&t| (t - t0) as f64 / rate).collect::<Vec<f64>>(), rate)
     } else {
-        let unit = table.vendor.sample_time_fine_s();
+        let per_s = table.vendor.ticks_per_s();
         let t0 = ticks[0];
-        let time: Vec<f64> = ticks.iter().map(|&t| (t - t0) as f64 * unit).collect();
-        // Rate from intervals between consecutive packets (not across gaps).
+        let time: Vec<f64> = ticks.iter().map(|&t| (t - t0) as f64 / per_s).collect();
+        // Rate from intervals between consecutive packets (not across gaps), in integer ticks.
         let mut dts = Vec::with_capacity(n);
         for k in 1..n {
             let consecutive = counters.is_empty() || counters[k] - counters[k - 1] == 1;
             if consecutive {
-                dts.push(time[k] - time[k - 1]);
+                dts.push((ticks[k] - ticks[k - 1]) as f64);
             }
         }
         let rate = match text::median(&dts) {
-            Some(dt) if dt > 0.0 => 1.0 / dt,
+            Some(dt) if dt > 0.0 => per_s / dt,
             _ => match table.stated_rate_hz {
                 Some(r) if r > 0.0 => r,
                 _ => {

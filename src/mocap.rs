@@ -40,3 +40,320 @@ pub fn mean_marker(rec: &MocapRecording, name: &str) -> Result<Vector3<f64>, Str
     })?;
     mean_position(m).ok_or_else(|| format!("{}: marker `{name}` is never seen", rec.source.path.display()))
 }
+
+use crate::model::{LabSettings, MarkerNames, Side};
+use crate::params::Params;
+use crate::signal::filter;
+
+/// A marker recording low-pass filtered marker by marker (thesis §8.1): zero-phase Butterworth of
+/// `validation.butterworth_order` at `validation.lowpass_cutoff_hz`, each run between gaps separately;
+/// gaps up to `validation.max_gap_fill_s` are filled linearly first, longer gaps stay gaps.
+///
+/// With an invalid cut-off (≥ half the frame rate) the markers are returned unfiltered.
+pub fn filter_recording(rec: &MocapRecording, params: &Params) -> MocapRecording {
+    let v = &params.validation;
+    let Some(tf) = filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, rec.rate_hz) else {
+        return rec.clone();
+    };
+    let max_fill = (v.max_gap_fill_s * rec.rate_hz).round().max(0.0) as usize;
+    let markers = rec
+        .markers
+        .iter()
+        .map(|m| {
+            let axis = |k: usize| -> Vec<Option<f64>> {
+                let x: Vec<Option<f64>> = m.positions_m.iter().map(|p| p.map(|p| p[k])).collect();
+                filter::filtfilt_gappy(&tf, &x, max_fill)
+            };
+            let (x, y, z) = (axis(0), axis(1), axis(2));
+            let positions_m = x
+                .into_iter()
+                .zip(y)
+                .zip(z)
+                .map(|((x, y), z)| match (x, y, z) {
+                    (Some(x), Some(y), Some(z)) => Some(Vector3::new(x, y, z)),
+                    _ => None,
+                })
+                .collect();
+            MarkerTrajectory { name: m.name.clone(), positions_m }
+        })
+        .collect();
+    MocapRecording { markers, ..rec.clone() }
+}
+
+/// FMV weights `(a, b)` from a static mocap trial: from the `between_metatarsals` marker when the
+/// manifest names one and it is seen, else `(0.5, 0.5)` (the midpoint of FM1 and FM5).
+pub fn fmv_weights_from_static(rec: &MocapRecording, names: &MarkerNames) -> Result<(f64, f64), String> {
+    let fm1 = names.first_metatarsal.as_deref().ok_or("manifest has no markers.first_metatarsal")?;
+    let fm5 = names.fifth_metatarsal.as_deref().ok_or("manifest has no markers.fifth_metatarsal")?;
+    let (p1, p5) = (mean_marker(rec, fm1)?, mean_marker(rec, fm5)?);
+    match names.between_metatarsals.as_deref() {
+        Some(n) => Ok(fmv_weights(&p1, &p5, &mean_marker(rec, n)?)),
+        None => Ok((0.5, 0.5)),
+    }
+}
+
+/// The foot markers of one (filtered) walking trial, per frame, lab frame, m; `None` where not seen.
+#[derive(Debug, Clone, Default)]
+pub struct FootTrack {
+    /// Frame rate, Hz.
+    pub rate_hz: f64,
+    /// s since the first frame.
+    pub time_s: Vec<f64>,
+    pub heel_m: Vec<Option<Vector3<f64>>>,
+    /// Virtual FMV marker (eq. 8.1).
+    pub fmv_m: Vec<Option<Vector3<f64>>>,
+    /// Centroid of the sensor-cluster markers when all are seen (`None` if the trial has none).
+    pub cluster_m: Vec<Option<Vector3<f64>>>,
+}
+
+impl FootTrack {
+    pub fn len(&self) -> usize {
+        self.time_s.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
+    }
+    /// Frame nearest to time `t_s` (s since the first frame), `None` outside the recording.
+    pub fn frame_at(&self, t_s: f64) -> Option<usize> {
+        if self.is_empty() || !t_s.is_finite() {
+            return None;
+        }
+        let f = (t_s * self.rate_hz).round();
+        (f >= 0.0 && (f as usize) < self.len()).then_some(f as usize)
+    }
+    /// Foot centre per frame: the sensor-cluster centroid where seen (closest to the IMU), else the
+    /// midpoint of HEE and FMV.
+    pub fn centre_m(&self) -> Vec<Option<Vector3<f64>>> {
+        (0..self.len())
+            .map(|i| {
+                self.cluster_m.get(i).copied().flatten().or_else(|| match (self.heel_m[i], self.fmv_m[i]) {
+                    (Some(h), Some(f)) => Some((h + f) / 2.0),
+                    _ => None,
+                })
+            })
+            .collect()
+    }
+    /// Horizontal foot yaw (HEE → FMV) per frame, radians from the lab x axis, unwrapped over the
+    /// frames where it is defined.
+    pub fn yaw_rad(&self) -> Vec<Option<f64>> {
+        let mut out = Vec::with_capacity(self.len());
+        let mut prev: Option<f64> = None;
+        for i in 0..self.len() {
+            let y = match (self.heel_m[i], self.fmv_m[i]) {
+                (Some(h), Some(f)) => {
+                    let d = f - h;
+                    if d.x.hypot(d.y) > 1e-3 {
+                        Some(d.y.atan2(d.x))
+                    } else {
+                        None
+                    }
+                }
+                _ => None,
+            };
+            let y = y.map(|mut y| {
+                if let Some(p) = prev {
+                    while y - p > std::f64::consts::PI {
+                        y -= 2.0 * std::f64::consts::PI;
+                    }
+                    while y - p < -std::f64::consts::PI {
+                        y += 2.0 * std::f64::consts::PI;
+                    }
+                }
+                prev = Some(y);
+                y
+            });
+            out.push(y);
+        }
+        out
+    }
+}
+
+/// Build the foot track of a trial from its (already filtered) recording.
+pub fn foot_track(rec: &MocapRecording, names: &MarkerNames, fmv_ab: (f64, f64)) -> Result<FootTrack, String> {
+    let need = |name: &str| -> Result<&MarkerTrajectory, String> {
+        rec.marker(name).ok_or_else(|| {
+            format!(
+                "{}: no marker `{name}` (markers: {})",
+                rec.source.path.display(),
+                rec.markers.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+            )
+        })
+    };
+    let heel = need(&names.heel)?;
+    let fm1 = need(names.first_metatarsal.as_deref().ok_or("manifest has no markers.first_metatarsal")?)?;
+    let fm5 = need(names.fifth_metatarsal.as_deref().ok_or("manifest has no markers.fifth_metatarsal")?)?;
+    let n = rec.len();
+    let at = |m: &MarkerTrajectory, i: usize| m.positions_m.get(i).copied().flatten();
+    let fmv_m = (0..n)
+        .map(|i| match (at(fm1, i), at(fm5, i)) {
+            (Some(a), Some(b)) => Some(fmv(&a, &b, fmv_ab.0, fmv_ab.1)),
+            _ => None,
+        })
+        .collect();
+    let cluster: Vec<&MarkerTrajectory> = names.sensor_cluster.keys().filter_map(|k| rec.marker(k)).collect();
+    let cluster_m = if cluster.len() >= 3 && cluster.len() == names.sensor_cluster.len() {
+        (0..n)
+            .map(|i| {
+                let pts: Option<Vec<Vector3<f64>>> = cluster.iter().map(|m| at(m, i)).collect();
+                pts.map(|p| p.iter().sum::<Vector3<f64>>() / p.len() as f64)
+            })
+            .collect()
+    } else {
+        vec![None; n]
+    };
+    Ok(FootTrack {
+        rate_hz: rec.rate_hz,
+        time_s: rec.time_s.clone(),
+        heel_m: (0..n).map(|i| at(heel, i)).collect(),
+        fmv_m,
+        cluster_m,
+    })
+}
+
+/// Speed per frame by central differences, m/s (`None` where a neighbour is missing).
+pub fn speed_mps(p: &[Option<Vector3<f64>>], rate_hz: f64) -> Vec<Option<f64>> {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.checked_sub(1).and_then(|k| p[k]), p.get(i + 1).copied().flatten());
+            match (a, b, p[i]) {
+                (Some(a), Some(b), _) => Some((b - a).norm() * rate_hz / 2.0),
+                (None, Some(b), Some(c)) => Some((b - c).norm() * rate_hz),
+                (Some(a), None, Some(c)) => Some((c - a).norm() * rate_hz),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// Acceleration norm per frame by central second differences, m/s² (`None` where a neighbour is missing).
+pub fn acceleration_norm_mps2(p: &[Option<Vector3<f64>>], rate_hz: f64) -> Vec<Option<f64>> {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            if i == 0 || i + 1 >= n {
+                return None;
+            }
+            match (p[i - 1], p[i], p[i + 1]) {
+                (Some(a), Some(b), Some(c)) => Some((a - 2.0 * b + c).norm() * rate_hz * rate_hz),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+/// A foot-flat phase seen by mocap, frames inclusive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MocapStance {
+    pub start: usize,
+    pub end: usize,
+    /// Midpoint frame: where the reference FPA is measured.
+    pub mid: usize,
+}
+
+impl MocapStance {
+    pub fn contains(&self, frame: usize) -> bool {
+        frame >= self.start && frame <= self.end
+    }
+}
+
+/// Mocap mid-stance (the choice documented in `docs/validation.md`): frames where both the heel and the
+/// FMV marker move slower than `validation.mocap_stance_speed_mps`, in runs of at least
+/// `validation.mocap_stance_min_s`. That is the foot-flat phase, which contains the IMU's zero-velocity
+/// mid-stance; its midpoint is the reference mid-stance.
+pub fn mocap_stances(track: &FootTrack, params: &Params) -> Vec<MocapStance> {
+    let v = &params.validation;
+    let hs = speed_mps(&track.heel_m, track.rate_hz);
+    let fs = speed_mps(&track.fmv_m, track.rate_hz);
+    let thr = v.mocap_stance_speed_mps;
+    let still: Vec<bool> =
+        hs.iter().zip(&fs).map(|(a, b)| matches!((a, b), (Some(a), Some(b)) if *a < thr && *b < thr)).collect();
+    let min_len = ((v.mocap_stance_min_s * track.rate_hz).round() as usize).max(1);
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < still.len() {
+        if !still[i] {
+            i += 1;
+            continue;
+        }
+        let s = i;
+        while i < still.len() && still[i] {
+            i += 1;
+        }
+        if i - s >= min_len {
+            out.push(MocapStance { start: s, end: i - 1, mid: (s + i - 1) / 2 });
+        }
+    }
+    out
+}
+
+/// Reference FPA (thesis §8.3.1), degrees, toe-out positive for both feet: the angle between the foot
+/// vector HEE → FMV at frame `i` and the walking vector HEE(i) → HEE(j), both projected on the horizontal
+/// plane. `None` when a marker is missing or the heel moved less than `min_step_m`.
+pub fn reference_fpa_deg(track: &FootTrack, i: usize, j: usize, side: Side, min_step_m: f64) -> Option<f64> {
+    let h0 = track.heel_m.get(i).copied().flatten()?;
+    let f0 = track.fmv_m.get(i).copied().flatten()?;
+    let h1 = track.heel_m.get(j).copied().flatten()?;
+    Some(fpa_from_vectors_deg(&(f0 - h0), &(h1 - h0), side)).filter(|_| (h1 - h0).xy().norm() >= min_step_m)
+}
+
+/// FPA from a foot vector and a walking vector (lab frame, z up), degrees, toe-out positive:
+/// `side.sign() · atan2((f × w)_z, f · w)` with both vectors horizontal.
+pub fn fpa_from_vectors_deg(foot: &Vector3<f64>, walk: &Vector3<f64>, side: Side) -> f64 {
+    let (f, w) = (foot.xy(), walk.xy());
+    let cross = f.x * w.y - f.y * w.x;
+    side.sign() * cross.atan2(f.dot(&w)).to_degrees()
+}
+
+/// Turning frames (thesis §8.1): frame `t` turns when the foot yaw spans more than
+/// `validation.turn_yaw_change_deg` within the window of `validation.turn_window_s` centred on `t`.
+/// Frames without a yaw are not turning.
+pub fn turning_frames(track: &FootTrack, params: &Params) -> Vec<bool> {
+    let v = &params.validation;
+    let yaw = track.yaw_rad();
+    let n = yaw.len();
+    let half = ((v.turn_window_s * track.rate_hz / 2.0).round() as usize).max(1);
+    let thr = v.turn_yaw_change_deg.to_radians();
+    // Sliding min/max with monotone deques over defined samples.
+    use std::collections::VecDeque;
+    let mut out = vec![false; n];
+    let (mut qmin, mut qmax): (VecDeque<usize>, VecDeque<usize>) = (VecDeque::new(), VecDeque::new());
+    let mut hi = 0usize; // next frame to add
+    for (t, o) in out.iter_mut().enumerate() {
+        let lo = t.saturating_sub(half);
+        let top = (t + half).min(n - 1);
+        while hi <= top {
+            if let Some(y) = yaw[hi] {
+                while qmin.back().is_some_and(|&k| yaw[k].unwrap_or(f64::INFINITY) >= y) {
+                    qmin.pop_back();
+                }
+                qmin.push_back(hi);
+                while qmax.back().is_some_and(|&k| yaw[k].unwrap_or(f64::NEG_INFINITY) <= y) {
+                    qmax.pop_back();
+                }
+                qmax.push_back(hi);
+            }
+            hi += 1;
+        }
+        while qmin.front().is_some_and(|&k| k < lo) {
+            qmin.pop_front();
+        }
+        while qmax.front().is_some_and(|&k| k < lo) {
+            qmax.pop_front();
+        }
+        if yaw[t].is_some() {
+            if let (Some(&a), Some(&b)) = (qmin.front(), qmax.front()) {
+                if let (Some(mn), Some(mx)) = (yaw[a], yaw[b]) {
+                    *o = mx - mn > thr;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Is the heel inside the walkway limits (thesis: −0.6…1.5 m on the lab y axis)?
+pub fn inside_walkway(heel_m: &Vector3<f64>, lab: &LabSettings) -> bool {
+    let c = heel_m[lab.walkway_axis.min(2)];
+    c >= lab.walkway_min_m && c <= lab.walkway_max_m
+}

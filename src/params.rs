@@ -188,6 +188,18 @@ pub struct ValidationParams {
     pub fpa_range_deg: Option<[f64; 2]>,
     /// Bin width of the drift curve, s. Default 10.
     pub drift_bin_s: f64,
+    /// Mocap foot-flat: heel and FMV both slower than this, m/s. Default 0.2.
+    pub mocap_stance_speed_mps: f64,
+    /// Mocap foot-flat phases shorter than this are ignored, s. Default 0.1.
+    pub mocap_stance_min_s: f64,
+    /// Synchronisation: the first foot-lift peak is the first local maximum of the foot acceleration
+    /// norm above this, m/s². Default 2.
+    pub sync_threshold_mps2: f64,
+    /// Synchronisation: look for the foot lift within this long from the start of each file, s. Default 20.
+    pub sync_search_s: f64,
+    /// Synchronisation: refine the peak offset by cross-correlating the acceleration norms over this
+    /// window around the peak, s (0 = peaks only). Default 3.
+    pub sync_xcorr_window_s: f64,
 }
 
 impl Default for ValidationParams {
@@ -201,6 +213,11 @@ impl Default for ValidationParams {
             turn_pre_exclude_s: 1.0,
             fpa_range_deg: None,
             drift_bin_s: 10.0,
+            mocap_stance_speed_mps: 0.2,
+            mocap_stance_min_s: 0.1,
+            sync_threshold_mps2: 2.0,
+            sync_search_s: 20.0,
+            sync_xcorr_window_s: 3.0,
         }
     }
 }
@@ -335,6 +352,11 @@ impl Params {
         check(v.turn_window_s > 0.0, "validation.turn_window_s", v.turn_window_s, "expected > 0 s")?;
         check(v.turn_pre_exclude_s >= 0.0, "validation.turn_pre_exclude_s", v.turn_pre_exclude_s, "expected ≥ 0 s")?;
         check(v.drift_bin_s > 0.0, "validation.drift_bin_s", v.drift_bin_s, "expected > 0 s")?;
+        check(v.mocap_stance_speed_mps > 0.0, "validation.mocap_stance_speed_mps", v.mocap_stance_speed_mps, "expected > 0 m/s")?;
+        check(v.mocap_stance_min_s >= 0.0, "validation.mocap_stance_min_s", v.mocap_stance_min_s, "expected ≥ 0 s")?;
+        check(v.sync_threshold_mps2 > 0.0, "validation.sync_threshold_mps2", v.sync_threshold_mps2, "expected > 0 m/s²")?;
+        check(v.sync_search_s > 0.0, "validation.sync_search_s", v.sync_search_s, "expected > 0 s")?;
+        check(v.sync_xcorr_window_s >= 0.0, "validation.sync_xcorr_window_s", v.sync_xcorr_window_s, "expected ≥ 0 s")?;
         if let Some([lo, hi]) = v.fpa_range_deg {
             check(hi > lo, "validation.fpa_range_deg", hi, "expected [min, max] with max > min")?;
         }

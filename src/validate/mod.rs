@@ -1,4 +1,405 @@
 //! Validation against optical motion capture (thesis chapters 8 and 10): synchronisation, stride
 //! matching, straight-line selection, Table 10.1 statistics, the 10-minute drift curve.
+//!
+//! [`validate_session`] runs one participant: per trial it reads the IMU file once, estimates the FPA of
+//! every stride for each requested calibration (`analysis::calibrate` + `estimate::run`), reads and
+//! filters the markers, synchronises the clocks ([`sync`]), matches strides to mocap stances and applies
+//! the straight-line selection ([`matching`]). [`validate_cohort`] does that for every session in
+//! parallel (rayon) and computes the statistics ([`summary`], [`drift`]). [`report`] writes the files.
+//! See `docs/validation.md` for the choices made where the thesis leaves room.
 
+pub mod drift;
+pub mod matching;
+pub mod report;
+pub mod sensor_on_shoe;
 pub mod stats;
+pub mod summary;
+pub mod sync;
+
+use crate::analysis::{self, CalibrationData};
+use crate::error::Result;
+use crate::estimate::{self, Estimate};
+use crate::model::{Cohort, Session, TrialSpec};
+use crate::params::{CalibrationMode, Params};
+use crate::{io, mocap, signal};
+use matching::{Exclusion, MocapContext};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One row of `steps.csv`: one stride of one trial with one calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepRow {
+    pub participant: String,
+    pub trial: String,
+    pub condition: String,
+    pub calibration: String,
+    /// 0-based stride number in the trial (as `fpalab analyze`).
+    pub stride: usize,
+    /// Stride start (mid-stance), s since the first sample of the IMU file.
+    pub t_start_s: f64,
+    /// Stride end, s since the first sample of the IMU file.
+    pub t_end_s: f64,
+    /// Stride start in the mocap clock, s since the first frame.
+    pub t_start_mocap_s: Option<f64>,
+    /// FPA by the peak-deceleration point, degrees, toe-out positive.
+    pub fpa_pdp_deg: Option<f64>,
+    /// FPA by the trajectory, degrees, toe-out positive.
+    pub fpa_traj_deg: Option<f64>,
+    /// Optical reference FPA, degrees, toe-out positive.
+    pub fpa_optical_deg: Option<f64>,
+    /// Empty for a straight stride used in the statistics, else the reasons (`;`-separated).
+    pub excluded: String,
+    /// The estimator's flags (`;`-separated), informative only.
+    pub flags: String,
+}
+
+/// What happened to one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialReport {
+    pub participant: String,
+    pub trial: String,
+    pub condition: String,
+    pub sync: Option<sync::SyncResult>,
+    pub sync_error: Option<String>,
+    /// IMU strides.
+    pub n_strides: usize,
+    /// Strides whose start lies in a mocap stance (the synchronisation check).
+    pub n_start_in_stance: usize,
+    /// Straight strides with an optical FPA.
+    pub n_straight: usize,
+    /// Mocap foot-flat phases found.
+    pub n_mocap_stances: usize,
+    /// Mixed trial: condition-change times, s since the first IMU sample.
+    pub change_times_s: Vec<f64>,
+    pub warnings: Vec<String>,
+}
+
+/// One stride's traces for Figs. 6.4 and 6.5.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RepresentativeStride {
+    pub participant: String,
+    pub trial: String,
+    pub calibration: String,
+    pub stride: usize,
+    /// s from the stride start.
+    pub time_s: Vec<f64>,
+    pub vel_raw_f_mps: Vec<[f64; 3]>,
+    pub vel_f_mps: Vec<[f64; 3]>,
+    pub acc_smooth_f_mps2: Vec<[f64; 3]>,
+    /// Sample of the PDP from the stride start.
+    pub pdp_index: Option<usize>,
+    pub fpa_pdp_deg: Option<f64>,
+    pub fpa_traj_deg: Option<f64>,
+}
+
+/// Everything validated for one session.
+#[derive(Debug, Clone, Default)]
+pub struct SessionValidation {
+    pub participant: String,
+    pub steps: Vec<StepRow>,
+    pub trials: Vec<TrialReport>,
+    pub static_mount: Option<sensor_on_shoe::StaticMount>,
+    pub mount_changes: Vec<sensor_on_shoe::MountChange>,
+    pub representative: Option<RepresentativeStride>,
+    pub warnings: Vec<String>,
+}
+
+/// A validated cohort (or one session) with its statistics.
+#[derive(Debug, Clone)]
+pub struct Validation {
+    pub params: Params,
+    pub sessions: Vec<SessionValidation>,
+    pub steps: Vec<StepRow>,
+    pub summary: Vec<summary::SummaryRow>,
+    pub anovas: Vec<summary::AnovaResult>,
+    pub drift_bins: Vec<drift::DriftBin>,
+    pub drift_fits: Vec<drift::DriftFit>,
+    /// Condition-change intervals of the mixed trials across participants, s since the first IMU sample.
+    pub change_intervals_s: Vec<[f64; 2]>,
+}
+
+/// The calibrations validated when none are asked for: the thesis's three.
+pub const DEFAULT_CALIBRATIONS: [CalibrationMode; 3] =
+    [CalibrationMode::Optical, CalibrationMode::Dynamic, CalibrationMode::Fixture];
+
+/// Validate a cohort: sessions in parallel, `progress` called once per finished session.
+pub fn validate_cohort(
+    cohort: &Cohort,
+    calibrations: &[CalibrationMode],
+    params: &Params,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Validation> {
+    params.validate()?;
+    let sessions: Vec<SessionValidation> = cohort
+        .sessions
+        .par_iter()
+        .map(|s| {
+            let r = validate_session(s, calibrations, params);
+            progress();
+            r
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(finish(sessions, params))
+}
+
+/// Statistics over already validated sessions.
+pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
+    let steps: Vec<StepRow> = sessions.iter().flat_map(|s| s.steps.iter().cloned()).collect();
+    let summary = summary::summarize(&steps);
+    let anovas = summary::anovas(&steps);
+    let (drift_bins, drift_fits) = drift::drift_curve(&steps, params.validation.drift_bin_s);
+    let per_trial: Vec<Vec<f64>> = sessions
+        .iter()
+        .flat_map(|s| s.trials.iter().filter(|t| t.condition == "mixed").map(|t| t.change_times_s.clone()))
+        .collect();
+    Validation {
+        params: params.clone(),
+        sessions,
+        steps,
+        summary,
+        anovas,
+        drift_bins,
+        drift_fits,
+        change_intervals_s: drift::change_intervals(&per_trial),
+    }
+}
+
+/// Validate one session with each of `calibrations` (calibrations the session cannot do are skipped
+/// with a warning). Errors only when a named file cannot be read.
+pub fn validate_session(session: &Session, calibrations: &[CalibrationMode], params: &Params) -> Result<SessionValidation> {
+    let data = analysis::load_calibration_data(session)?;
+    let mut out = SessionValidation { participant: session.participant.clone(), ..Default::default() };
+    let static_rec = match &session.calibration.static_mocap {
+        Some(p) => Some(io::read_mocap(p)?),
+        None => None,
+    };
+    let fmv_ab = match &static_rec {
+        Some(r) => mocap::fmv_weights_from_static(r, &session.markers).unwrap_or_else(|e| {
+            out.warnings.push(format!("FMV weights: {e}; using 0.5/0.5"));
+            (0.5, 0.5)
+        }),
+        None => (0.5, 0.5),
+    };
+    if let Some(r) = &static_rec {
+        if !session.markers.sensor_cluster.is_empty() {
+            match sensor_on_shoe::static_mount(&session.participant, r, &session.markers, fmv_ab) {
+                Ok(m) => out.static_mount = Some(m),
+                Err(e) => out.warnings.push(format!("static sensor-in-foot angles: {e}")),
+            }
+        }
+    }
+    for trial in &session.trials {
+        validate_trial(session, trial, &data, calibrations, params, fmv_ab, &mut out)?;
+    }
+    Ok(out)
+}
+
+fn validate_trial(
+    session: &Session,
+    trial: &TrialSpec,
+    data: &CalibrationData,
+    calibrations: &[CalibrationMode],
+    params: &Params,
+    fmv_ab: (f64, f64),
+    out: &mut SessionValidation,
+) -> Result<()> {
+    let rec = io::read_imu(&trial.imu)?;
+    let sig = signal::inertial::from_recording(&rec)?;
+    let mut report = TrialReport {
+        participant: session.participant.clone(),
+        trial: trial.name.clone(),
+        condition: trial.condition.as_str().to_string(),
+        sync: None,
+        sync_error: None,
+        n_strides: 0,
+        n_start_in_stance: 0,
+        n_straight: 0,
+        n_mocap_stances: 0,
+        change_times_s: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let mut estimates: Vec<(CalibrationMode, Estimate)> = Vec::new();
+    for &mode in calibrations {
+        let cal = match analysis::calibrate(mode, data, &sig, session.side, params) {
+            Ok(c) => c,
+            Err(e) => {
+                report.warnings.push(format!("{}: {e}", mode.as_str()));
+                continue;
+            }
+        };
+        match estimate::run(&sig, &cal, session.side, params) {
+            Ok(e) => estimates.push((mode, e)),
+            Err(e) => report.warnings.push(format!("{}: {e}", mode.as_str())),
+        }
+    }
+    let Some((_, first)) = estimates.first() else {
+        out.trials.push(report);
+        return Ok(());
+    };
+    let strides = first.strides.clone();
+    report.n_strides = strides.len();
+
+    // Optical side.
+    let matches: Vec<matching::OpticalMatch>;
+    match &trial.mocap {
+        None => {
+            matches = strides
+                .iter()
+                .map(|_| matching::OpticalMatch {
+                    t_start_mocap_s: None,
+                    fpa_optical_deg: None,
+                    start_stance: None,
+                    end_stance: None,
+                    excluded: vec![Exclusion::NoMocap],
+                })
+                .collect();
+        }
+        Some(path) => {
+            let raw = io::read_mocap(path)?;
+            let filtered = mocap::filter_recording(&raw, params);
+            match mocap::foot_track(&filtered, &session.markers, fmv_ab) {
+                Err(e) => {
+                    report.warnings.push(e);
+                    matches = strides
+                        .iter()
+                        .map(|_| matching::OpticalMatch {
+                            t_start_mocap_s: None,
+                            fpa_optical_deg: None,
+                            start_stance: None,
+                            end_stance: None,
+                            excluded: vec![Exclusion::MarkerGap],
+                        })
+                        .collect();
+                }
+                Ok(track) => {
+                    let stances = mocap::mocap_stances(&track, params);
+                    report.n_mocap_stances = stances.len();
+                    let turning = mocap::turning_frames(&track, params);
+                    match sync::synchronise(&sig, &track, params, trial.sync_offset_s) {
+                        Err(e) => {
+                            report.sync_error = Some(e);
+                            matches = strides
+                                .iter()
+                                .map(|_| matching::OpticalMatch {
+                                    t_start_mocap_s: None,
+                                    fpa_optical_deg: None,
+                                    start_stance: None,
+                                    end_stance: None,
+                                    excluded: vec![Exclusion::NoSync],
+                                })
+                                .collect();
+                        }
+                        Ok(sr) => {
+                            let ctx = MocapContext {
+                                track: &track,
+                                stances: &stances,
+                                turning: &turning,
+                                lab: &session.lab,
+                                side: session.side,
+                                offset_s: sr.offset_s,
+                            };
+                            matches = matching::match_strides(&strides, &ctx, params);
+                            report.sync = Some(sr.clone());
+                            // Table 9.1: the first 12 straight strides' mocap mid-stances.
+                            if !session.markers.sensor_cluster.is_empty() {
+                                let frames: Vec<usize> = matches
+                                    .iter()
+                                    .filter(|m| m.excluded.is_empty())
+                                    .filter_map(|m| m.start_stance.map(|s| s.mid))
+                                    .collect();
+                                out.mount_changes.extend(sensor_on_shoe::walking_mount_changes(
+                                    &session.participant,
+                                    &trial.name,
+                                    trial.condition.as_str(),
+                                    &filtered,
+                                    &session.markers,
+                                    fmv_ab,
+                                    &frames,
+                                    12,
+                                ));
+                            }
+                            // Condition changes of the mixed trial: mocap events naming a condition,
+                            // else change points of the optical FPA.
+                            if trial.condition == crate::model::Condition::Mixed {
+                                let ev: Vec<f64> = raw
+                                    .events
+                                    .iter()
+                                    .filter(|e| e.label.parse::<crate::model::Condition>().is_ok())
+                                    .map(|e| e.time_s - sr.offset_s)
+                                    .filter(|t| *t > strides.first().map(|s| s.t_start_s).unwrap_or(0.0))
+                                    .collect();
+                                report.change_times_s = if ev.is_empty() {
+                                    let series: Vec<(f64, f64)> = strides
+                                        .iter()
+                                        .zip(&matches)
+                                        .filter(|(_, m)| m.excluded.is_empty())
+                                        .filter_map(|(s, m)| Some((s.t_start_s, m.fpa_optical_deg?)))
+                                        .collect();
+                                    drift::change_points(&series, 2, 10, 5.0)
+                                } else {
+                                    ev
+                                };
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    report.n_start_in_stance = matches.iter().filter(|m| m.start_stance.is_some()).count();
+    report.n_straight = matches.iter().filter(|m| m.excluded.is_empty() && m.fpa_optical_deg.is_some()).count();
+
+    for (mode, est) in &estimates {
+        for (k, s) in est.strides.iter().enumerate() {
+            let m = matches.get(k);
+            out.steps.push(StepRow {
+                participant: session.participant.clone(),
+                trial: trial.name.clone(),
+                condition: trial.condition.as_str().to_string(),
+                calibration: mode.as_str().to_string(),
+                stride: s.index,
+                t_start_s: s.t_start_s,
+                t_end_s: s.t_end_s,
+                t_start_mocap_s: m.and_then(|m| m.t_start_mocap_s),
+                fpa_pdp_deg: s.fpa_pdp_deg,
+                fpa_traj_deg: s.fpa_traj_deg,
+                fpa_optical_deg: m.and_then(|m| m.fpa_optical_deg),
+                excluded: m.map(|m| matching::exclusions_to_string(&m.excluded)).unwrap_or_else(|| "no-match".into()),
+                flags: estimate::flags_to_string(&s.flags),
+            });
+        }
+        if out.representative.is_none() && trial.condition == crate::model::Condition::Natural {
+            out.representative = representative(session, trial, *mode, est, &matches);
+        }
+    }
+    out.trials.push(report);
+    Ok(())
+}
+
+fn representative(
+    session: &Session,
+    trial: &TrialSpec,
+    mode: CalibrationMode,
+    est: &Estimate,
+    matches: &[matching::OpticalMatch],
+) -> Option<RepresentativeStride> {
+    let k = est.strides.iter().enumerate().position(|(k, s)| {
+        s.is_clean() && s.fpa_pdp_deg.is_some() && matches.get(k).is_some_and(|m| m.excluded.is_empty())
+    })?;
+    let s = &est.strides[k];
+    let tr = est.traces.stride(k)?;
+    let arr = |v: &[nalgebra::Vector3<f64>]| v.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
+    Some(RepresentativeStride {
+        participant: session.participant.clone(),
+        trial: trial.name.clone(),
+        calibration: mode.as_str().to_string(),
+        stride: s.index,
+        time_s: (0..tr.vel_f_mps.len()).map(|i| i as f64 / est.rate_hz).collect(),
+        vel_raw_f_mps: arr(tr.vel_raw_f_mps),
+        vel_f_mps: arr(tr.vel_f_mps),
+        acc_smooth_f_mps2: arr(tr.free_acc_smooth_f_mps2),
+        pdp_index: s.pdp_sample.map(|p| p - s.start),
+        fpa_pdp_deg: s.fpa_pdp_deg,
+        fpa_traj_deg: s.fpa_traj_deg,
+    })
+}

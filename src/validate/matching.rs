@@ -1,0 +1,168 @@
+//! Matching IMU strides to the optical reference, and the straight-line selection (thesis §8.1, §8.3.1).
+//!
+//! For IMU stride `k` (mid-stance to mid-stance, IMU clock) both ends are moved to the mocap clock with
+//! the synchronisation offset. The stride start must fall inside a mocap foot-flat phase (this is the
+//! check of §8.1 that the synchronisation and the 60 → 100 Hz conversion put the IMU index in a stance);
+//! so must its end. The reference FPA is then measured at the **mocap** mid-stances of those two
+//! phases: foot vector HEE → FMV at the first, walking vector HEE(first) → HEE(second), so the
+//! reference does not depend on the IMU's timing.
+//!
+//! Every stride that is not used gets one or more reasons (see [`Exclusion`]); `excluded` in
+//! `steps.csv` lists them joined by `;`.
+
+use crate::estimate::Stride;
+use crate::mocap::{self, FootTrack, MocapStance};
+use crate::model::{LabSettings, Side};
+use crate::params::Params;
+
+/// Why a stride is not used in the statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Exclusion {
+    /// The trial has no mocap file.
+    NoMocap,
+    /// The trial could not be synchronised.
+    NoSync,
+    /// The stride start (in mocap time) is not inside a mocap foot-flat phase.
+    StartOutsideMocapStance,
+    /// The stride end is not inside a mocap foot-flat phase.
+    EndOutsideMocapStance,
+    /// Start and end fall in the same mocap stance.
+    SameMocapStance,
+    /// A needed marker is missing (gap) at a mid-stance.
+    MarkerGap,
+    /// The heel moved less than 0.1 m (the sync lift, shuffling).
+    NoDisplacement,
+    /// A turning frame lies within the stride.
+    Turning,
+    /// The stride starts within `turn_pre_exclude_s` before a turning frame.
+    BeforeTurn,
+    /// The heel is outside the walkway limits at the start or end.
+    OutsideWalkway,
+    /// The optical FPA is outside `validation.fpa_range_deg`.
+    OutOfRange,
+}
+
+impl Exclusion {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Exclusion::NoMocap => "no-mocap",
+            Exclusion::NoSync => "no-sync",
+            Exclusion::StartOutsideMocapStance => "start-outside-mocap-stance",
+            Exclusion::EndOutsideMocapStance => "end-outside-mocap-stance",
+            Exclusion::SameMocapStance => "same-mocap-stance",
+            Exclusion::MarkerGap => "marker-gap",
+            Exclusion::NoDisplacement => "no-displacement",
+            Exclusion::Turning => "turning",
+            Exclusion::BeforeTurn => "before-turn",
+            Exclusion::OutsideWalkway => "outside-walkway",
+            Exclusion::OutOfRange => "out-of-range",
+        }
+    }
+}
+
+/// Join reasons as `a;b` (empty = straight stride, used).
+pub fn exclusions_to_string(e: &[Exclusion]) -> String {
+    e.iter().map(|x| x.as_str()).collect::<Vec<_>>().join(";")
+}
+
+/// The optical side of one IMU stride.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpticalMatch {
+    /// Stride start in the mocap clock, s.
+    pub t_start_mocap_s: Option<f64>,
+    /// Reference FPA, degrees, toe-out positive.
+    pub fpa_optical_deg: Option<f64>,
+    /// Mocap stance containing the stride start.
+    pub start_stance: Option<MocapStance>,
+    /// Mocap stance containing the stride end.
+    pub end_stance: Option<MocapStance>,
+    pub excluded: Vec<Exclusion>,
+}
+
+/// Mocap-side context of one trial, computed once.
+#[derive(Debug, Clone)]
+pub struct MocapContext<'a> {
+    pub track: &'a FootTrack,
+    pub stances: &'a [MocapStance],
+    pub turning: &'a [bool],
+    pub lab: &'a LabSettings,
+    pub side: Side,
+    /// mocap time = IMU time + offset, s.
+    pub offset_s: f64,
+}
+
+fn stance_at(stances: &[MocapStance], frame: usize) -> Option<MocapStance> {
+    let k = stances.partition_point(|s| s.start <= frame);
+    (k > 0 && stances[k - 1].contains(frame)).then(|| stances[k - 1])
+}
+
+/// Match every stride of a trial to the optical reference and apply the straight-line selection.
+pub fn match_strides(strides: &[Stride], ctx: &MocapContext<'_>, params: &Params) -> Vec<OpticalMatch> {
+    let v = &params.validation;
+    let n = ctx.track.len();
+    let pre = (v.turn_pre_exclude_s * ctx.track.rate_hz).round() as usize;
+    // next_turn[f] = first turning frame ≥ f
+    let mut next_turn = vec![usize::MAX; n + 1];
+    for f in (0..n).rev() {
+        next_turn[f] = if ctx.turning.get(f).copied().unwrap_or(false) { f } else { next_turn[f + 1] };
+    }
+    strides
+        .iter()
+        .map(|s| {
+            let mut ex = Vec::new();
+            let t0 = s.t_start_s + ctx.offset_s;
+            let t1 = s.t_end_s + ctx.offset_s;
+            let f0 = ctx.track.frame_at(t0);
+            let f1 = ctx.track.frame_at(t1);
+            let st0 = f0.and_then(|f| stance_at(ctx.stances, f));
+            let st1 = f1.and_then(|f| stance_at(ctx.stances, f));
+            if st0.is_none() {
+                ex.push(Exclusion::StartOutsideMocapStance);
+            }
+            if st1.is_none() {
+                ex.push(Exclusion::EndOutsideMocapStance);
+            }
+            let mut fpa = None;
+            if let (Some(a), Some(b)) = (st0, st1) {
+                if a == b {
+                    ex.push(Exclusion::SameMocapStance);
+                } else {
+                    let (i, j) = (a.mid, b.mid);
+                    let h0 = ctx.track.heel_m[i];
+                    let h1 = ctx.track.heel_m[j];
+                    match (h0, ctx.track.fmv_m[i], h1) {
+                        (Some(h0), Some(_), Some(h1)) => {
+                            fpa = mocap::reference_fpa_deg(ctx.track, i, j, ctx.side, 0.1);
+                            if fpa.is_none() {
+                                ex.push(Exclusion::NoDisplacement);
+                            }
+                            if !mocap::inside_walkway(&h0, ctx.lab) || !mocap::inside_walkway(&h1, ctx.lab) {
+                                ex.push(Exclusion::OutsideWalkway);
+                            }
+                        }
+                        _ => ex.push(Exclusion::MarkerGap),
+                    }
+                    if ctx.turning[i.min(j)..=i.max(j)].iter().any(|&t| t) {
+                        ex.push(Exclusion::Turning);
+                    } else if next_turn[i] != usize::MAX && next_turn[i] <= i + pre {
+                        ex.push(Exclusion::BeforeTurn);
+                    }
+                }
+            }
+            if let (Some(f), Some([lo, hi])) = (fpa, v.fpa_range_deg) {
+                if f < lo || f > hi {
+                    ex.push(Exclusion::OutOfRange);
+                }
+            }
+            ex.sort();
+            ex.dedup();
+            OpticalMatch {
+                t_start_mocap_s: Some(t0),
+                fpa_optical_deg: fpa,
+                start_stance: st0,
+                end_stance: st1,
+                excluded: ex,
+            }
+        })
+        .collect()
+}

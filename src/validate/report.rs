@@ -1,0 +1,313 @@
+//! Writing a [`Validation`] to a folder: `steps.csv`, `summary.csv`, `drift.csv`, `sync.csv`,
+//! `mount_static.csv`, `mount_walking.csv`, `stats.txt` and the figures (`figures/*.svg|png`).
+//!
+//! Every CSV starts with the parameter set as `#` comment lines (`Params::as_comment_block`), then one
+//! header row (pandas: `pd.read_csv(f, comment="#")`; R: `read.csv(f, comment.char="#")`). Files are never
+//! overwritten unless `overwrite` is set.
+
+use super::{Validation, stats};
+use crate::error::{Error, Result};
+use crate::export;
+use crate::figures::{self, Format};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn csv_bytes<T: serde::Serialize>(header_comment: &str, rows: &[T], empty_header: &[&str]) -> Result<Vec<u8>> {
+    let mut w = csv::WriterBuilder::new().has_headers(true).from_writer(Vec::new());
+    if rows.is_empty() {
+        w.write_record(empty_header).map_err(|e| Error::Other(format!("CSV: {e}")))?;
+    }
+    for r in rows {
+        w.serialize(r).map_err(|e| Error::Other(format!("CSV: {e}")))?;
+    }
+    let body = w.into_inner().map_err(|e| Error::Other(format!("CSV: {e}")))?;
+    let mut out = header_comment.as_bytes().to_vec();
+    out.extend_from_slice(&body);
+    Ok(out)
+}
+
+#[derive(serde::Serialize)]
+struct SyncRow<'a> {
+    participant: &'a str,
+    trial: &'a str,
+    condition: &'a str,
+    sync_method: &'a str,
+    offset_s: Option<f64>,
+    imu_peak_s: Option<f64>,
+    mocap_peak_s: Option<f64>,
+    peak_offset_s: Option<f64>,
+    correlation: Option<f64>,
+    n_strides: usize,
+    n_start_in_mocap_stance: usize,
+    n_straight: usize,
+    n_mocap_stances: usize,
+    error: String,
+}
+
+#[derive(serde::Serialize)]
+struct StaticRow<'a> {
+    participant: &'a str,
+    source: &'a str,
+    roll_deg: f64,
+    pitch_deg: f64,
+    yaw_deg: f64,
+    cluster_residual_mm: f64,
+}
+
+#[derive(serde::Serialize)]
+struct ChangeRow<'a> {
+    participant: &'a str,
+    trial: &'a str,
+    condition: &'a str,
+    step: usize,
+    roll_deg: f64,
+    pitch_deg: f64,
+    yaw_deg: f64,
+}
+
+/// Write everything into `dir` (created if needed). Returns the paths written.
+pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create folder: {e}")))?;
+    let head = v.params.as_comment_block();
+    let mut written = Vec::new();
+    let mut put = |name: &str, bytes: Vec<u8>| -> Result<()> {
+        let p = dir.join(name);
+        export::write_file(&p, &bytes, overwrite)?;
+        written.push(p);
+        Ok(())
+    };
+    put(
+        "steps.csv",
+        csv_bytes(&head, &v.steps, &["participant", "trial", "condition", "calibration", "stride", "t_start_s"])?,
+    )?;
+    put("summary.csv", csv_bytes(&head, &v.summary, &["calibration", "method", "condition", "n_trials", "n_steps"])?)?;
+    put("drift.csv", csv_bytes(&head, &v.drift_bins, &["calibration", "method", "bin_start_s", "bin_end_s", "n_steps"])?)?;
+    let sync_rows: Vec<SyncRow> = v
+        .sessions
+        .iter()
+        .flat_map(|s| s.trials.iter())
+        .map(|t| SyncRow {
+            participant: &t.participant,
+            trial: &t.trial,
+            condition: &t.condition,
+            sync_method: t.sync.as_ref().map(|s| s.method.as_str()).unwrap_or(""),
+            offset_s: t.sync.as_ref().map(|s| s.offset_s),
+            imu_peak_s: t.sync.as_ref().and_then(|s| s.imu_peak_s),
+            mocap_peak_s: t.sync.as_ref().and_then(|s| s.mocap_peak_s),
+            peak_offset_s: t.sync.as_ref().and_then(|s| s.peak_offset_s),
+            correlation: t.sync.as_ref().and_then(|s| s.correlation),
+            n_strides: t.n_strides,
+            n_start_in_mocap_stance: t.n_start_in_stance,
+            n_straight: t.n_straight,
+            n_mocap_stances: t.n_mocap_stances,
+            error: t.sync_error.clone().unwrap_or_default(),
+        })
+        .collect();
+    put("sync.csv", csv_bytes(&head, &sync_rows, &["participant", "trial"])?)?;
+    let static_rows: Vec<StaticRow> = v
+        .sessions
+        .iter()
+        .filter_map(|s| s.static_mount.as_ref())
+        .map(|m| StaticRow {
+            participant: &m.participant,
+            source: &m.source,
+            roll_deg: m.roll_deg,
+            pitch_deg: m.pitch_deg,
+            yaw_deg: m.yaw_deg,
+            cluster_residual_mm: m.residual_mm,
+        })
+        .collect();
+    put("mount_static.csv", csv_bytes(&head, &static_rows, &["participant", "source", "roll_deg", "pitch_deg", "yaw_deg"])?)?;
+    let change_rows: Vec<ChangeRow> = v
+        .sessions
+        .iter()
+        .flat_map(|s| s.mount_changes.iter())
+        .map(|m| ChangeRow {
+            participant: &m.participant,
+            trial: &m.trial,
+            condition: &m.condition,
+            step: m.step,
+            roll_deg: m.roll_deg,
+            pitch_deg: m.pitch_deg,
+            yaw_deg: m.yaw_deg,
+        })
+        .collect();
+    put("mount_walking.csv", csv_bytes(&head, &change_rows, &["participant", "trial", "condition", "step"])?)?;
+    put("stats.txt", stats_text(v).into_bytes())?;
+    let fig_dir = dir.join("figures");
+    std::fs::create_dir_all(&fig_dir).map_err(|e| Error::file(&fig_dir, format!("cannot create folder: {e}")))?;
+    for (name, fig) in figures::thesis::all(v) {
+        for fmt in [Format::Svg, Format::Png] {
+            let p = fig_dir.join(format!("{name}.{}", fmt.extension()));
+            figures::render(&fig, &p, fmt, overwrite)?;
+            written.push(p);
+        }
+    }
+    Ok(written)
+}
+
+fn p_words(p: Option<f64>) -> String {
+    match p {
+        None => "n/a".into(),
+        Some(p) if p < 0.0001 => "p < 0.0001".into(),
+        Some(p) => format!("p = {p:.4}"),
+    }
+}
+
+/// The statistics in sentences a reviewer can paste.
+pub fn stats_text(v: &Validation) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "fpalab validation — parameter set {} (fpalab {})", v.params.hash_hex(), env!("CARGO_PKG_VERSION"));
+    let n_part = v.sessions.len();
+    let _ = writeln!(s, "Participants: {n_part}. Strides per calibration (all trials): {}.\n", {
+        let c0 = v.steps.first().map(|r| r.calibration.clone()).unwrap_or_default();
+        v.steps.iter().filter(|r| r.calibration == c0).count()
+    });
+    let _ = writeln!(s, "Synchronisation (mocap time = IMU time + offset):");
+    for t in v.sessions.iter().flat_map(|x| x.trials.iter()) {
+        match (&t.sync, &t.sync_error) {
+            (Some(sr), _) => {
+                let _ = writeln!(
+                    s,
+                    "  {} {}: offset {:.4} s ({}), {} of {} IMU stride starts inside a mocap stance, {} straight strides.",
+                    t.participant,
+                    t.trial,
+                    sr.offset_s,
+                    sr.method.as_str(),
+                    t.n_start_in_stance,
+                    t.n_strides,
+                    t.n_straight
+                );
+            }
+            (None, Some(e)) => {
+                let _ = writeln!(s, "  {} {}: not synchronised: {e}", t.participant, t.trial);
+            }
+            _ => {
+                let _ = writeln!(s, "  {} {}: no mocap.", t.participant, t.trial);
+            }
+        }
+    }
+    let _ = writeln!(s, "\nAgreement with the optical reference (algorithm − optical, degrees; mean ± SD over trials):");
+    for r in &v.summary {
+        let _ = writeln!(
+            s,
+            "  {} calibration, {} method, {} walking ({} trials, {} strides): mean difference {:.2} ± {:.2}°, MAE {:.2} ± {:.2}°, RMSE {:.2} ± {:.2}°; paired t-test over strides {}, t-test of trial means {}; R² = {}; Bland–Altman bias {:.2}°, 95% limits of agreement {} to {}°.",
+            r.calibration,
+            r.method,
+            r.condition,
+            r.n_trials,
+            r.n_steps,
+            r.mean_diff_deg,
+            r.mean_diff_sd_deg,
+            r.mae_deg,
+            r.mae_sd_deg,
+            r.rmse_deg,
+            r.rmse_sd_deg,
+            p_words(r.p_steps),
+            p_words(r.p_trials),
+            r.r_squared.map(|x| format!("{x:.4}")).unwrap_or_else(|| "n/a".into()),
+            r.ba_bias_deg.unwrap_or(f64::NAN),
+            r.ba_loa_low_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
+            r.ba_loa_high_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
+        );
+    }
+    let _ = writeln!(s, "\nRepeated-measures one-way ANOVA over natural, toe-in and toe-out walking (per-participant mean FPA):");
+    for a in &v.anovas {
+        let what = if a.measure == "optical" {
+            "Optical FPA".to_string()
+        } else {
+            format!("{} method with {} calibration", a.measure, a.calibration)
+        };
+        match &a.anova {
+            Some(r) => {
+                let _ = writeln!(
+                    s,
+                    "  {what}: F({:.0}, {:.0}) = {:.2}, {} (Greenhouse–Geisser ε = {:.3}, corrected {}); n = {} participants; means {:.2}°, {:.2}°, {:.2}°.",
+                    r.df1,
+                    r.df2,
+                    r.f,
+                    p_words(Some(r.p)),
+                    r.gg_epsilon,
+                    p_words(Some(r.p_gg)),
+                    r.n_subjects,
+                    a.condition_means_deg[0],
+                    a.condition_means_deg[1],
+                    a.condition_means_deg[2]
+                );
+            }
+            None => {
+                let _ = writeln!(s, "  {what}: not computed ({} participants with all three conditions).", a.participants.len());
+            }
+        }
+    }
+    if !v.drift_fits.is_empty() {
+        let _ = writeln!(s, "\nTen-minute trial (RMSE over all participants per {} s bin):", v.params.validation.drift_bin_s);
+        for f in &v.drift_fits {
+            let _ = writeln!(
+                s,
+                "  {} method, {} calibration: linear drift {:.5}°/s ({:.2}° per 10 min), intercept {:.2}°, R² = {:.3} over {} bins.",
+                f.method,
+                f.calibration,
+                f.slope_deg_per_s,
+                f.slope_deg_per_s * 600.0,
+                f.intercept_deg,
+                f.r_squared,
+                f.n_bins
+            );
+        }
+        for (k, iv) in v.change_intervals_s.iter().enumerate() {
+            let _ = writeln!(s, "  Condition change {}: between {:.0} s and {:.0} s across participants.", k + 1, iv[0], iv[1]);
+        }
+    }
+    let yaws: Vec<f64> = v.sessions.iter().filter_map(|x| x.static_mount.as_ref().map(|m| m.yaw_deg)).collect();
+    if !yaws.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nSensor-to-foot yaw in the static trials (mocap): {:.2} ± {:.2}° (mean ± SD, n = {}), range {:.2}° to {:.2}°.",
+            stats::mean(&yaws),
+            stats::sd(&yaws),
+            yaws.len(),
+            yaws.iter().copied().fold(f64::INFINITY, f64::min),
+            yaws.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        );
+    }
+    let ch: Vec<&super::sensor_on_shoe::MountChange> = v.sessions.iter().flat_map(|x| x.mount_changes.iter()).collect();
+    if !ch.is_empty() {
+        let _ = writeln!(s, "\nChange of the sensor's orientation in the foot relative to the first step (Table 9.1), step 12, mean ± SD over trials:");
+        for cond in ["natural", "toe-in", "toe-out", "mixed"] {
+            let last: Vec<_> = ch.iter().filter(|c| c.condition == cond && c.step == 12).collect();
+            if last.is_empty() {
+                continue;
+            }
+            let f = |g: &dyn Fn(&&&super::sensor_on_shoe::MountChange) -> f64| {
+                let x: Vec<f64> = last.iter().map(g).collect();
+                format!("{:.3} ± {:.3}", stats::mean(&x), stats::sd(&x))
+            };
+            let _ = writeln!(
+                s,
+                "  {cond}: roll {}°, pitch {}°, yaw {}° ({} trials).",
+                f(&|c| c.roll_deg),
+                f(&|c| c.pitch_deg),
+                f(&|c| c.yaw_deg),
+                last.len()
+            );
+        }
+    }
+    let warn: Vec<String> = v
+        .sessions
+        .iter()
+        .flat_map(|x| {
+            x.warnings
+                .iter()
+                .map(move |w| format!("{}: {w}", x.participant))
+                .chain(x.trials.iter().flat_map(|t| t.warnings.iter().map(move |w| format!("{} {}: {w}", t.participant, t.trial))))
+        })
+        .collect();
+    if !warn.is_empty() {
+        let _ = writeln!(s, "\nWarnings:");
+        for w in warn {
+            let _ = writeln!(s, "  {w}");
+        }
+    }
+    s
+}

@@ -1,0 +1,218 @@
+//! IMU–mocap clock synchronisation from the foot lift at the start of each trial (thesis §8.1).
+//!
+//! Both clocks start at different moments. Each trial starts with the participant standing still and
+//! lifting the instrumented foot once. The foot's acceleration norm is computed on both sides:
+//! - mocap: the foot centre ([`crate::mocap::FootTrack::centre_m`]) differentiated twice (markers already
+//!   low-pass filtered);
+//! - IMU: the free acceleration `‖R_LS·a_S − g·z‖`, filtered with the same zero-phase Butterworth.
+//!
+//! The first local maximum above `validation.sync_threshold_mps2` within `validation.sync_search_s` of
+//! each file's start is the lift peak (refined to sub-sample time by a parabola through the three
+//! samples around it). The offset `mocap time = IMU time + offset` is the difference of the peak times,
+//! then refined by maximising the correlation of the two acceleration-norm curves over
+//! `validation.sync_xcorr_window_s` around the peak (±0.15 s around the peak offset, 0.5 ms steps),
+//! which uses the whole lift rather than one sample of each signal. A manual offset in the manifest
+//! (`TrialSpec::sync_offset_s`) replaces all of this.
+
+use crate::mocap::{self, FootTrack};
+use crate::params::Params;
+use crate::signal::{filter, InertialSignals};
+use nalgebra::Vector3;
+
+/// How the offset was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SyncMethod {
+    /// From the manifest (`sync_offset_s`).
+    Manual,
+    /// First acceleration peaks only.
+    Peaks,
+    /// Peaks refined by cross-correlation.
+    PeaksXcorr,
+}
+
+impl SyncMethod {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SyncMethod::Manual => "manual",
+            SyncMethod::Peaks => "peaks",
+            SyncMethod::PeaksXcorr => "peaks+xcorr",
+        }
+    }
+}
+
+/// Result of synchronising one trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyncResult {
+    /// mocap time = IMU time + `offset_s`, s.
+    pub offset_s: f64,
+    pub method: SyncMethod,
+    /// Lift peak in the IMU file, s since its first sample.
+    pub imu_peak_s: Option<f64>,
+    /// Lift peak in the mocap file, s since its first frame.
+    pub mocap_peak_s: Option<f64>,
+    /// Offset from the peaks alone, s.
+    pub peak_offset_s: Option<f64>,
+    /// Correlation of the two curves at the chosen offset (xcorr refinement only).
+    pub correlation: Option<f64>,
+}
+
+/// IMU free-acceleration norm per sample, m/s², zero-phase filtered like the markers.
+pub fn imu_acc_norm(sig: &InertialSignals, params: &Params) -> Vec<f64> {
+    let g = params.trajectory.gravity_mps2;
+    let raw: Vec<f64> =
+        sig.quat_ls.iter().zip(&sig.acc_s_mps2).map(|(q, a)| (q * a - Vector3::new(0.0, 0.0, g)).norm()).collect();
+    let v = &params.validation;
+    match filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, sig.rate_hz) {
+        Some(tf) => filter::filtfilt(&tf, &raw),
+        None => raw,
+    }
+}
+
+/// Time of the first local maximum above `threshold` within `[0, search_s]`, refined by a parabola;
+/// `values[i]` is at `times[i]` (uniform spacing `1/rate_hz`).
+pub fn first_peak_s(times: &[f64], values: &[Option<f64>], threshold: f64, search_s: f64, rate_hz: f64) -> Option<f64> {
+    let n = values.len().min(times.len());
+    let t0 = *times.first()?;
+    let mut i = (0..n).take_while(|&i| times[i] - t0 <= search_s).find(|&i| values[i].is_some_and(|v| v > threshold))?;
+    while i + 1 < n {
+        match (values[i], values[i + 1]) {
+            (Some(a), Some(b)) if b >= a => i += 1,
+            _ => break,
+        }
+    }
+    let mut t = times[i];
+    if i > 0 && i + 1 < n {
+        if let (Some(a), Some(b), Some(c)) = (values[i - 1], values[i], values[i + 1]) {
+            let den = a - 2.0 * b + c;
+            if den < 0.0 {
+                let d = (0.5 * (a - c) / den).clamp(-0.5, 0.5);
+                t += d / rate_hz;
+            }
+        }
+    }
+    Some(t)
+}
+
+/// Linear interpolation of a gappy uniformly sampled signal at time `t_s`.
+fn interp(values: &[Option<f64>], rate_hz: f64, t_s: f64) -> Option<f64> {
+    let f = t_s * rate_hz;
+    if f < 0.0 {
+        return None;
+    }
+    let i = f.floor() as usize;
+    let w = f - i as f64;
+    let a = values.get(i).copied().flatten()?;
+    if w == 0.0 {
+        return Some(a);
+    }
+    let b = values.get(i + 1).copied().flatten()?;
+    Some(a + (b - a) * w)
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
+    let n = a.len();
+    if n < 3 {
+        return None;
+    }
+    let (ma, mb) = (a.iter().sum::<f64>() / n as f64, b.iter().sum::<f64>() / n as f64);
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    (saa > 0.0 && sbb > 0.0).then(|| sab / (saa * sbb).sqrt())
+}
+
+/// Synchronise one trial. `manual` (the manifest's `sync_offset_s`) wins when given.
+pub fn synchronise(
+    sig: &InertialSignals,
+    track: &FootTrack,
+    params: &Params,
+    manual: Option<f64>,
+) -> Result<SyncResult, String> {
+    if let Some(off) = manual {
+        return Ok(SyncResult {
+            offset_s: off,
+            method: SyncMethod::Manual,
+            imu_peak_s: None,
+            mocap_peak_s: None,
+            peak_offset_s: None,
+            correlation: None,
+        });
+    }
+    let v = &params.validation;
+    let imu = imu_acc_norm(sig, params);
+    let imu_opt: Vec<Option<f64>> = imu.iter().map(|x| Some(*x)).collect();
+    let moc = mocap::acceleration_norm_mps2(&track.centre_m(), track.rate_hz);
+    let ti = first_peak_s(&sig.time_s, &imu_opt, v.sync_threshold_mps2, v.sync_search_s, sig.rate_hz).ok_or_else(|| {
+        format!(
+            "no IMU acceleration peak above {} m/s² in the first {} s (no foot lift to synchronise on; set sync_offset_s)",
+            v.sync_threshold_mps2, v.sync_search_s
+        )
+    })?;
+    let tm = first_peak_s(&track.time_s, &moc, v.sync_threshold_mps2, v.sync_search_s, track.rate_hz).ok_or_else(|| {
+        format!(
+            "no mocap foot acceleration peak above {} m/s² in the first {} s (no foot lift to synchronise on; set sync_offset_s)",
+            v.sync_threshold_mps2, v.sync_search_s
+        )
+    })?;
+    let coarse = tm - ti;
+    let mut out = SyncResult {
+        offset_s: coarse,
+        method: SyncMethod::Peaks,
+        imu_peak_s: Some(ti),
+        mocap_peak_s: Some(tm),
+        peak_offset_s: Some(coarse),
+        correlation: None,
+    };
+    if v.sync_xcorr_window_s > 0.0 {
+        let lo = ti - 0.25 * v.sync_xcorr_window_s;
+        let hi = ti + 0.75 * v.sync_xcorr_window_s;
+        let idx: Vec<usize> = (0..sig.len()).filter(|&k| sig.time_s[k] >= lo && sig.time_s[k] <= hi).collect();
+        let mut best: Option<(f64, f64)> = None;
+        let steps = 600; // ±0.15 s in 0.5 ms steps
+        for s in 0..=steps {
+            let lag = coarse - 0.15 + 0.3 * s as f64 / steps as f64;
+            let mut a = Vec::with_capacity(idx.len());
+            let mut b = Vec::with_capacity(idx.len());
+            for &k in &idx {
+                if let Some(m) = interp(&moc, track.rate_hz, sig.time_s[k] + lag) {
+                    a.push(imu[k]);
+                    b.push(m);
+                }
+            }
+            if a.len() * 10 < idx.len() * 9 {
+                continue;
+            }
+            if let Some(r) = pearson(&a, &b) {
+                if best.is_none_or(|(_, br)| r > br) {
+                    best = Some((lag, r));
+                }
+            }
+        }
+        if let Some((lag, r)) = best {
+            out.offset_s = lag;
+            out.correlation = Some(r);
+            out.method = SyncMethod::PeaksXcorr;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parabolic_peak_is_sub_sample() {
+        let rate = 100.0;
+        let times: Vec<f64> = (0..300).map(|i| i as f64 / rate).collect();
+        let peak = 1.2345;
+        let vals: Vec<Option<f64>> = times.iter().map(|t| Some(5.0 * (-(t - peak).powi(2) / 0.005).exp())).collect();
+        let t = first_peak_s(&times, &vals, 2.0, 20.0, rate).unwrap();
+        assert!((t - peak).abs() < 1e-3, "{t}");
+        assert!(first_peak_s(&times, &vals, 6.0, 20.0, rate).is_none());
+        assert!(first_peak_s(&times, &vals, 2.0, 1.0, rate).is_none());
+    }
+}

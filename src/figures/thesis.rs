@@ -146,8 +146,10 @@ pub fn scatter(v: &Validation) -> Figure {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         for (m, col) in METHODS.iter().zip([Rgb::BLUE, Rgb::ORANGE]) {
-            let pts: Vec<[f64; 2]> =
-                straight(&v.steps, &cal).filter(|s| s.condition != "mixed").filter_map(|s| Some([s.fpa_optical_deg?, alg_fpa(s, m)?])).collect();
+            let pts: Vec<[f64; 2]> = straight(&v.steps, &cal)
+                .filter(|s| s.condition != "mixed")
+                .filter_map(|s| Some([s.fpa_optical_deg?, alg_fpa(s, m)?]))
+                .collect();
             if pts.is_empty() {
                 continue;
             }
@@ -168,7 +170,8 @@ pub fn scatter(v: &Validation) -> Figure {
     }
     let n = panels.len().max(1);
     Figure {
-        title: "Fig. D.1 — algorithm vs optical FPA (straight strides of the natural, toe-in and toe-out trials)".into(),
+        title: "Fig. D.1 — algorithm vs optical FPA (straight strides of the natural, toe-in and toe-out trials)"
+            .into(),
         footer: footer(v),
         width_px: 620 * n as u32,
         height_px: 640,
@@ -244,7 +247,10 @@ pub fn drift(v: &Validation) -> Figure {
                 p.series.push(Series::dashed(
                     format!("{}: {:.4}°/s", if *m == "pdp" { "PDP fit" } else { "trajectory fit" }, f.slope_deg_per_s),
                     col,
-                    vec![[x0, f.intercept_deg + f.slope_deg_per_s * x0], [x1, f.intercept_deg + f.slope_deg_per_s * x1]],
+                    vec![
+                        [x0, f.intercept_deg + f.slope_deg_per_s * x0],
+                        [x1, f.intercept_deg + f.slope_deg_per_s * x1],
+                    ],
                 ));
             }
         }
@@ -280,7 +286,11 @@ const AXES: [(&str, Rgb); 3] = [("x", Rgb::BLUE), ("y", Rgb::ORANGE), ("z", Rgb:
 pub fn stride_velocity(r: &RepresentativeStride, footer_text: &str) -> Figure {
     let mut p = Panel::new(rep_title(r), "time from mid-stance (s)", "velocity in F (m/s)");
     for (k, (ax, col)) in AXES.iter().enumerate() {
-        p.series.push(Series::line(format!("v_{ax}"), *col, r.time_s.iter().zip(&r.vel_f_mps).map(|(t, v)| [*t, v[k]]).collect()));
+        p.series.push(Series::line(
+            format!("v_{ax}"),
+            *col,
+            r.time_s.iter().zip(&r.vel_f_mps).map(|(t, v)| [*t, v[k]]).collect(),
+        ));
         p.series.push(Series::dashed(
             format!("v_{ax} without drift correction"),
             *col,
@@ -289,7 +299,8 @@ pub fn stride_velocity(r: &RepresentativeStride, footer_text: &str) -> Figure {
     }
     p.hlines.push(HLine { y: 0.0, color: Rgb::GREY, dashed: false, label: String::new() });
     p.legend = Legend::UpperRight;
-    Figure::single("Fig. 6.4 — foot velocity over one stride, with and without the ZUPT drift correction", p).with_footer(footer_text)
+    Figure::single("Fig. 6.4 — foot velocity over one stride, with and without the ZUPT drift correction", p)
+        .with_footer(footer_text)
 }
 
 /// Fig. 6.5: one stride's smoothed free accelerations in F with the peak deceleration point marked.
@@ -313,7 +324,8 @@ pub fn stride_acceleration(r: &RepresentativeStride, footer_text: &str) -> Figur
         p.notes.push(format!("FPA at the PDP = atan(a_y/a_x) = {f:.2}°"));
     }
     p.hlines.push(HLine { y: 0.0, color: Rgb::GREY, dashed: false, label: String::new() });
-    Figure::single("Fig. 6.5 — foot accelerations over one stride, peak deceleration point marked", p).with_footer(footer_text)
+    Figure::single("Fig. 6.5 — foot accelerations over one stride, peak deceleration point marked", p)
+        .with_footer(footer_text)
 }
 
 /// Every figure of a validation, with its file stem.

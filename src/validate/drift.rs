@@ -163,7 +163,13 @@ mod tests {
         let mut s = Vec::new();
         for i in 0..300 {
             let t = i as f64 * 2.0;
-            let base = if t < 200.0 { 6.0 } else if t < 410.0 { -18.0 } else { 31.0 };
+            let base = if t < 200.0 {
+                6.0
+            } else if t < 410.0 {
+                -18.0
+            } else {
+                31.0
+            };
             s.push((t, base + ((i * 37 % 11) as f64 - 5.0) * 0.6));
         }
         let c = change_points(&s, 2, 10, 4.0);
@@ -172,6 +178,9 @@ mod tests {
         // a constant series has no change
         let flat: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, 5.0 + ((i * 7 % 5) as f64 - 2.0) * 0.5)).collect();
         assert!(change_points(&flat, 2, 10, 4.0).is_empty());
-        assert_eq!(change_intervals(&[vec![10.0, 50.0], vec![12.0, 47.0], vec![11.0]]), vec![[10.0, 12.0], [47.0, 50.0]]);
+        assert_eq!(
+            change_intervals(&[vec![10.0, 50.0], vec![12.0, 47.0], vec![11.0]]),
+            vec![[10.0, 12.0], [47.0, 50.0]]
+        );
     }
 }

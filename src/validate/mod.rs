@@ -166,7 +166,11 @@ pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
 
 /// Validate one session with each of `calibrations` (calibrations the session cannot do are skipped
 /// with a warning). Errors only when a named file cannot be read.
-pub fn validate_session(session: &Session, calibrations: &[CalibrationMode], params: &Params) -> Result<SessionValidation> {
+pub fn validate_session(
+    session: &Session,
+    calibrations: &[CalibrationMode],
+    params: &Params,
+) -> Result<SessionValidation> {
     let data = analysis::load_calibration_data(session)?;
     let mut out = SessionValidation { participant: session.participant.clone(), ..Default::default() };
     let static_rec = match &session.calibration.static_mocap {

@@ -5,7 +5,7 @@
 //! header row (pandas: `pd.read_csv(f, comment="#")`; R: `read.csv(f, comment.char="#")`). Files are never
 //! overwritten unless `overwrite` is set.
 
-use super::{Validation, stats};
+use super::{stats, Validation};
 use crate::error::{Error, Result};
 use crate::export;
 use crate::figures::{self, Format};
@@ -81,7 +81,10 @@ pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<Path
         csv_bytes(&head, &v.steps, &["participant", "trial", "condition", "calibration", "stride", "t_start_s"])?,
     )?;
     put("summary.csv", csv_bytes(&head, &v.summary, &["calibration", "method", "condition", "n_trials", "n_steps"])?)?;
-    put("drift.csv", csv_bytes(&head, &v.drift_bins, &["calibration", "method", "bin_start_s", "bin_end_s", "n_steps"])?)?;
+    put(
+        "drift.csv",
+        csv_bytes(&head, &v.drift_bins, &["calibration", "method", "bin_start_s", "bin_end_s", "n_steps"])?,
+    )?;
     let sync_rows: Vec<SyncRow> = v
         .sessions
         .iter()
@@ -117,7 +120,10 @@ pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<Path
             cluster_residual_mm: m.residual_mm,
         })
         .collect();
-    put("mount_static.csv", csv_bytes(&head, &static_rows, &["participant", "source", "roll_deg", "pitch_deg", "yaw_deg"])?)?;
+    put(
+        "mount_static.csv",
+        csv_bytes(&head, &static_rows, &["participant", "source", "roll_deg", "pitch_deg", "yaw_deg"])?,
+    )?;
     let change_rows: Vec<ChangeRow> = v
         .sessions
         .iter()
@@ -157,7 +163,8 @@ fn p_words(p: Option<f64>) -> String {
 /// The statistics in sentences a reviewer can paste.
 pub fn stats_text(v: &Validation) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "fpalab validation — parameter set {} (fpalab {})", v.params.hash_hex(), env!("CARGO_PKG_VERSION"));
+    let _ =
+        writeln!(s, "fpalab validation — parameter set {} (fpalab {})", v.params.hash_hex(), env!("CARGO_PKG_VERSION"));
     let n_part = v.sessions.len();
     let _ = writeln!(s, "Participants: {n_part}. Strides per calibration (all trials): {}.\n", {
         let c0 = v.steps.first().map(|r| r.calibration.clone()).unwrap_or_default();
@@ -187,7 +194,8 @@ pub fn stats_text(v: &Validation) -> String {
             }
         }
     }
-    let _ = writeln!(s, "\nAgreement with the optical reference (algorithm − optical, degrees; mean ± SD over trials):");
+    let _ =
+        writeln!(s, "\nAgreement with the optical reference (algorithm − optical, degrees; mean ± SD over trials):");
     for r in &v.summary {
         let _ = writeln!(
             s,
@@ -211,7 +219,10 @@ pub fn stats_text(v: &Validation) -> String {
             r.ba_loa_high_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
         );
     }
-    let _ = writeln!(s, "\nRepeated-measures one-way ANOVA over natural, toe-in and toe-out walking (per-participant mean FPA):");
+    let _ = writeln!(
+        s,
+        "\nRepeated-measures one-way ANOVA over natural, toe-in and toe-out walking (per-participant mean FPA):"
+    );
     for a in &v.anovas {
         let what = if a.measure == "optical" {
             "Optical FPA".to_string()
@@ -236,12 +247,20 @@ pub fn stats_text(v: &Validation) -> String {
                 );
             }
             None => {
-                let _ = writeln!(s, "  {what}: not computed ({} participants with all three conditions).", a.participants.len());
+                let _ = writeln!(
+                    s,
+                    "  {what}: not computed ({} participants with all three conditions).",
+                    a.participants.len()
+                );
             }
         }
     }
     if !v.drift_fits.is_empty() {
-        let _ = writeln!(s, "\nTen-minute trial (RMSE over all participants per {} s bin):", v.params.validation.drift_bin_s);
+        let _ = writeln!(
+            s,
+            "\nTen-minute trial (RMSE over all participants per {} s bin):",
+            v.params.validation.drift_bin_s
+        );
         for f in &v.drift_fits {
             let _ = writeln!(
                 s,
@@ -256,7 +275,13 @@ pub fn stats_text(v: &Validation) -> String {
             );
         }
         for (k, iv) in v.change_intervals_s.iter().enumerate() {
-            let _ = writeln!(s, "  Condition change {}: between {:.0} s and {:.0} s across participants.", k + 1, iv[0], iv[1]);
+            let _ = writeln!(
+                s,
+                "  Condition change {}: between {:.0} s and {:.0} s across participants.",
+                k + 1,
+                iv[0],
+                iv[1]
+            );
         }
     }
     let yaws: Vec<f64> = v.sessions.iter().filter_map(|x| x.static_mount.as_ref().map(|m| m.yaw_deg)).collect();
@@ -297,10 +322,11 @@ pub fn stats_text(v: &Validation) -> String {
         .sessions
         .iter()
         .flat_map(|x| {
-            x.warnings
-                .iter()
-                .map(move |w| format!("{}: {w}", x.participant))
-                .chain(x.trials.iter().flat_map(|t| t.warnings.iter().map(move |w| format!("{} {}: {w}", t.participant, t.trial))))
+            x.warnings.iter().map(move |w| format!("{}: {w}", x.participant)).chain(
+                x.trials
+                    .iter()
+                    .flat_map(|t| t.warnings.iter().map(move |w| format!("{} {}: {w}", t.participant, t.trial))),
+            )
         })
         .collect();
     if !warn.is_empty() {

@@ -56,7 +56,12 @@ pub fn mount_at(rec: &MocapRecording, names: &MarkerNames, fmv_ab: (f64, f64), f
 }
 
 /// The static trial's sensor-in-foot angles from the mean marker positions.
-pub fn static_mount(participant: &str, rec: &MocapRecording, names: &MarkerNames, fmv_ab: (f64, f64)) -> Result<StaticMount, String> {
+pub fn static_mount(
+    participant: &str,
+    rec: &MocapRecording,
+    names: &MarkerNames,
+    fmv_ab: (f64, f64),
+) -> Result<StaticMount, String> {
     let (cn, cs) = cluster(names);
     if cn.len() < 3 {
         return Err("needs ≥ 3 [markers.sensor_cluster] entries".into());
@@ -92,7 +97,8 @@ pub fn walking_mount_changes(
     frames: &[usize],
     max_steps: usize,
 ) -> Vec<MountChange> {
-    let mounts: Vec<Rotation3<f64>> = frames.iter().filter_map(|&f| mount_at(rec, names, fmv_ab, f)).take(max_steps).collect();
+    let mounts: Vec<Rotation3<f64>> =
+        frames.iter().filter_map(|&f| mount_at(rec, names, fmv_ab, f)).take(max_steps).collect();
     let Some(first) = mounts.first().copied() else { return Vec::new() };
     mounts
         .iter()

@@ -48,10 +48,7 @@ pub struct SummaryRow {
 
 /// Pairs (algorithm, optical) of the straight strides of a step set for `method`.
 pub fn pairs<'a>(steps: impl Iterator<Item = &'a StepRow>, method: &str) -> Vec<(f64, f64)> {
-    steps
-        .filter(|s| s.excluded.is_empty())
-        .filter_map(|s| Some((alg_fpa(s, method)?, s.fpa_optical_deg?)))
-        .collect()
+    steps.filter(|s| s.excluded.is_empty()).filter_map(|s| Some((alg_fpa(s, method)?, s.fpa_optical_deg?))).collect()
 }
 
 fn conditions_of(cond: &str) -> Vec<&str> {
@@ -133,13 +130,15 @@ pub struct AnovaResult {
     pub anova: Option<stats::RmAnova>,
 }
 
+type Getter = Box<dyn Fn(&StepRow) -> Option<f64>>;
+
 /// The ANOVAs: the optical FPA (once) and each calibration × method (thesis: 7 tests).
 pub fn anovas(steps: &[StepRow]) -> Vec<AnovaResult> {
     let mut cals: Vec<&str> = steps.iter().map(|s| s.calibration.as_str()).collect();
     cals.sort();
     cals.dedup();
     let mut out = Vec::new();
-    let mut measures: Vec<(String, String, Box<dyn Fn(&StepRow) -> Option<f64>>)> = Vec::new();
+    let mut measures: Vec<(String, String, Getter)> = Vec::new();
     if let Some(first) = cals.first() {
         let c = first.to_string();
         measures.push(("optical".into(), c.clone(), Box::new(|s: &StepRow| s.fpa_optical_deg)));

@@ -56,16 +56,19 @@ pub struct SyncResult {
     pub correlation: Option<f64>,
 }
 
-/// IMU free-acceleration norm per sample, m/s², zero-phase filtered like the markers.
+/// IMU free-acceleration norm per sample, m/s²: each component of `R_LS·a_S − g·z` zero-phase filtered
+/// like the markers, then the norm (the same order as on the mocap side: filter, differentiate, norm).
 pub fn imu_acc_norm(sig: &InertialSignals, params: &Params) -> Vec<f64> {
     let g = params.trajectory.gravity_mps2;
-    let raw: Vec<f64> =
-        sig.quat_ls.iter().zip(&sig.acc_s_mps2).map(|(q, a)| (q * a - Vector3::new(0.0, 0.0, g)).norm()).collect();
+    let free: Vec<Vector3<f64>> =
+        sig.quat_ls.iter().zip(&sig.acc_s_mps2).map(|(q, a)| q * a - Vector3::new(0.0, 0.0, g)).collect();
     let v = &params.validation;
-    match filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, sig.rate_hz) {
-        Some(tf) => filter::filtfilt(&tf, &raw),
-        None => raw,
-    }
+    let Some(tf) = filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, sig.rate_hz) else {
+        return free.iter().map(|a| a.norm()).collect();
+    };
+    let c: Vec<Vec<f64>> =
+        (0..3).map(|k| filter::filtfilt(&tf, &free.iter().map(|a| a[k]).collect::<Vec<_>>())).collect();
+    (0..free.len()).map(|i| (c[0][i].powi(2) + c[1][i].powi(2) + c[2][i].powi(2)).sqrt()).collect()
 }
 
 /// Time of the first local maximum above `threshold` within `[0, search_s]`, refined by a parabola;
@@ -73,7 +76,8 @@ pub fn imu_acc_norm(sig: &InertialSignals, params: &Params) -> Vec<f64> {
 pub fn first_peak_s(times: &[f64], values: &[Option<f64>], threshold: f64, search_s: f64, rate_hz: f64) -> Option<f64> {
     let n = values.len().min(times.len());
     let t0 = *times.first()?;
-    let mut i = (0..n).take_while(|&i| times[i] - t0 <= search_s).find(|&i| values[i].is_some_and(|v| v > threshold))?;
+    let mut i =
+        (0..n).take_while(|&i| times[i] - t0 <= search_s).find(|&i| values[i].is_some_and(|v| v > threshold))?;
     while i + 1 < n {
         match (values[i], values[i + 1]) {
             (Some(a), Some(b)) if b >= a => i += 1,

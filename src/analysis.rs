@@ -195,3 +195,46 @@ pub fn analyze_signals(
         warnings,
     })
 }
+
+/// Analyse a raw IMU recording (acc + gyr, no or untrusted orientation; issue 7). The orientation comes
+/// from `params.orientation.source` via [`crate::orientation::signals_from_raw`] (resampling irregular
+/// timestamps first); the calibration from `params.calibration` on the walking trial alone:
+/// `none` → identity; `fixture` → tilt from the first still second, yaw 0 (sensor x = foot forward);
+/// `dynamic` → tilt from the first still second, medio-lateral axis from the PCA of the swing-phase
+/// gyroscope ([`crate::orientation::walking_pca_calibration`]); `optical` → error (needs a manifest).
+/// The returned `recording` is the one the signals were made from (resampled where that happened);
+/// `warnings` say which orientation source and calibration were used.
+pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Params) -> Result<TrialAnalysis> {
+    let raw = crate::orientation::signals_from_raw(&recording, params)?;
+    let mut warnings = raw.notes.clone();
+    let cal = match params.calibration {
+        CalibrationMode::None => SensorToFoot::identity(),
+        CalibrationMode::Fixture => {
+            warnings.push("calibration: fixture from the first still second, yaw 0".into());
+            crate::orientation::still_fixture_calibration(&raw.signals, params, 1.0, 0.0)?
+        }
+        CalibrationMode::Dynamic => {
+            warnings.push("calibration: dynamic from the walking trial (PCA of the swing gyroscope)".into());
+            crate::orientation::walking_pca_calibration(&raw.signals, side, params, 1.0)?
+        }
+        CalibrationMode::Optical => {
+            return Err(Error::Other(format!(
+                "{}: optical calibration needs a session manifest with a static mocap trial",
+                path.display()
+            )))
+        }
+    };
+    let estimate = estimate::run(&raw.signals, &cal, side, params)?;
+    let trial = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Ok(TrialAnalysis {
+        participant: String::new(),
+        trial,
+        condition: Condition::Natural,
+        side,
+        imu_path: path.to_path_buf(),
+        recording: raw.recording,
+        signals: raw.signals,
+        estimate,
+        warnings,
+    })
+}

@@ -13,6 +13,7 @@
 //! | stride FPA by PDP and trajectory | [`estimate`] |
 //! | load a session and run a trial end to end | [`analysis`] |
 //! | FPA from markers | [`mocap`] |
+//! | orientation from raw acc + gyro (strapdown, VQF) | [`orientation`] |
 //! | sync, turn exclusion, statistics, drift | [`validate`] |
 //! | gait and sensor simulator with ground truth | [`simulate`] |
 //! | CSV and text outputs | [`export`] |
@@ -29,6 +30,7 @@ pub mod figures;
 pub mod io;
 pub mod mocap;
 pub mod model;
+pub mod orientation;
 pub mod params;
 pub mod signal;
 pub mod simulate;

@@ -146,3 +146,4 @@ pub fn load_path(path: &Path) -> Result<Loaded> {
     }
     read_imu(path).map(Loaded::ImuFile)
 }
+pub mod generic;

@@ -3,6 +3,7 @@
 
 pub mod filter;
 pub mod inertial;
+pub mod resample;
 pub mod window;
 
 pub use inertial::InertialSignals;

@@ -1,0 +1,611 @@
+//! Generic CSV importers for raw IMU data and marker trajectories, driven by an explicit column mapping.
+//!
+//! Labs without a Movella DOT bring raw accelerometer + gyroscope exports (x-io NGIMU, NilsPod, Shimmer,
+//! APDM, MTw in rate mode …). [`ImuLayout`] says which columns hold what and in which unit; it
+//! deserialises from a small TOML block so a manifest can carry it. [`Preset`] names the layouts of the
+//! real files under `tests/data/` so they load with one flag (`gaitmap-left`, `gaitmap-right`, `xio`).
+//!
+//! Headers: one row (x-io: `Time (s),Gyroscope X (deg/s),…`) or two rows (gaitmap: a `sensor` row with
+//! `left_sensor`/`right_sensor` and an `axis` row with `acc_x`…`gyr_z`). With two rows a column is named
+//! `row1/row2`, e.g. `left_sensor/acc_x`; the first column of gaitmap's file (the sample index) is
+//! `sensor/axis`. Names are matched after trimming, exactly first, then case-insensitively.
+//!
+//! Everything is converted to SI on reading: specific force m/s² (sensor frame S, +9.81 up at rest),
+//! angular rate rad/s (S), time s since the first sample.
+
+use crate::error::{Error, Result};
+use crate::model::{ImuRecording, MarkerNames, MarkerTrajectory, MocapRecording, SourceInfo};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Standard gravity used to convert accelerations given in g, m/s².
+pub const G0_MPS2: f64 = 9.80665;
+
+/// Unit of the accelerometer columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AccUnit {
+    /// m/s² (specific force).
+    #[default]
+    Mps2,
+    /// Multiples of standard gravity (9.80665 m/s²).
+    G,
+}
+
+/// Unit of the gyroscope columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum GyrUnit {
+    /// Degrees per second.
+    #[default]
+    Dps,
+    /// Radians per second.
+    Radps,
+}
+
+/// Unit of a time column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum TimeUnit {
+    #[default]
+    S,
+    Ms,
+    Us,
+}
+
+impl TimeUnit {
+    /// Seconds per unit.
+    pub fn to_s(self) -> f64 {
+        match self {
+            TimeUnit::S => 1.0,
+            TimeUnit::Ms => 1e-3,
+            TimeUnit::Us => 1e-6,
+        }
+    }
+}
+
+/// Where the sample times come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum TimeSource {
+    /// A time column (its name and unit). Times are made relative to the first sample.
+    Column { name: String, unit: TimeUnit },
+    /// No usable time column: sample `i` is at `i / rate_hz` s.
+    Rate { rate_hz: f64 },
+}
+
+/// The column mapping of a raw IMU CSV file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImuLayout {
+    /// Number of header rows (1 or 2). With 2, columns are named `row1/row2`.
+    #[serde(default = "one")]
+    pub header_rows: usize,
+    /// Field separator (default `,`).
+    #[serde(default = "comma")]
+    pub delimiter: char,
+    pub time: TimeSource,
+    /// Accelerometer x, y, z column names.
+    pub acc: [String; 3],
+    pub acc_unit: AccUnit,
+    /// Gyroscope x, y, z column names.
+    pub gyr: [String; 3],
+    pub gyr_unit: GyrUnit,
+    /// Optional magnetometer x, y, z column names (kept in the file's unit).
+    #[serde(default)]
+    pub mag: Option<[String; 3]>,
+    /// Human-readable format name for `inspect` and the GUI.
+    #[serde(default = "generic_name")]
+    pub format_name: String,
+}
+
+fn one() -> usize {
+    1
+}
+fn comma() -> char {
+    ','
+}
+fn generic_name() -> String {
+    "generic IMU CSV".into()
+}
+
+/// Named layouts of real files (see `tests/data/` and `docs/realdata.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Preset {
+    /// gaitmap `example_data/imu_sample.csv`, the `left_sensor` columns (NilsPod, 204.8 Hz, m/s², deg/s).
+    GaitmapLeft,
+    /// gaitmap `example_data/imu_sample.csv`, the `right_sensor` columns.
+    GaitmapRight,
+    /// x-io Gait-Tracking `short_walk.csv` (NGIMU: `Time (s)`, gyro deg/s, acc g).
+    Xio,
+}
+
+impl Preset {
+    /// All presets with their CLI names.
+    pub const ALL: [(Preset, &'static str); 3] =
+        [(Preset::GaitmapLeft, "gaitmap-left"), (Preset::GaitmapRight, "gaitmap-right"), (Preset::Xio, "xio")];
+
+    /// The preset called `name` (`gaitmap-left`, `gaitmap-right`, `xio`; case-insensitive, `x-io` too).
+    pub fn from_name(name: &str) -> Result<Preset> {
+        let n = name.trim().to_ascii_lowercase();
+        let n = if n == "x-io" || n == "ngimu" { "xio".to_string() } else { n };
+        Preset::ALL.iter().find(|(_, s)| *s == n).map(|(p, _)| *p).ok_or_else(|| {
+            Error::Other(format!(
+                "unknown IMU preset `{name}`; expected one of: {}",
+                Preset::ALL.iter().map(|(_, s)| *s).collect::<Vec<_>>().join(", ")
+            ))
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        Preset::ALL.iter().find(|(p, _)| *p == self).map(|(_, s)| *s).unwrap_or("")
+    }
+
+    /// The foot the preset's columns belong to, where the file says so.
+    pub fn side(self) -> Option<crate::model::Side> {
+        match self {
+            Preset::GaitmapLeft => Some(crate::model::Side::Left),
+            Preset::GaitmapRight => Some(crate::model::Side::Right),
+            Preset::Xio => None,
+        }
+    }
+
+    /// The column mapping.
+    pub fn layout(self) -> ImuLayout {
+        match self {
+            Preset::GaitmapLeft | Preset::GaitmapRight => {
+                let s = if self == Preset::GaitmapLeft { "left_sensor" } else { "right_sensor" };
+                let c = |a: &str| format!("{s}/{a}");
+                ImuLayout {
+                    header_rows: 2,
+                    delimiter: ',',
+                    time: TimeSource::Rate { rate_hz: 204.8 },
+                    acc: [c("acc_x"), c("acc_y"), c("acc_z")],
+                    acc_unit: AccUnit::Mps2,
+                    gyr: [c("gyr_x"), c("gyr_y"), c("gyr_z")],
+                    gyr_unit: GyrUnit::Dps,
+                    mag: None,
+                    format_name: format!("gaitmap IMU CSV ({s})"),
+                }
+            }
+            Preset::Xio => ImuLayout {
+                header_rows: 1,
+                delimiter: ',',
+                time: TimeSource::Column { name: "Time (s)".into(), unit: TimeUnit::S },
+                acc: ["Accelerometer X (g)".into(), "Accelerometer Y (g)".into(), "Accelerometer Z (g)".into()],
+                acc_unit: AccUnit::G,
+                gyr: ["Gyroscope X (deg/s)".into(), "Gyroscope Y (deg/s)".into(), "Gyroscope Z (deg/s)".into()],
+                gyr_unit: GyrUnit::Dps,
+                mag: None,
+                format_name: "x-io NGIMU CSV".into(),
+            },
+        }
+    }
+
+    /// Marker layout and names of the mocap file that goes with the preset, if there is one
+    /// (gaitmap: `mocap_sample.csv`, heel = `FCC`, toe = `TOE`, fifth metatarsal = `FM5`, no FM1).
+    pub fn markers(self) -> Option<(MarkerLayout, MarkerNames)> {
+        let p = match self {
+            Preset::GaitmapLeft => "L_",
+            Preset::GaitmapRight => "R_",
+            Preset::Xio => return None,
+        };
+        let names = MarkerNames {
+            heel: format!("{p}FCC"),
+            toe: Some(format!("{p}TOE")),
+            fifth_metatarsal: Some(format!("{p}FM5")),
+            ..Default::default()
+        };
+        Some((MarkerLayout::gaitmap(), names))
+    }
+}
+
+/// Read a raw IMU CSV with a named preset.
+pub fn read_with_preset(path: &Path, preset: Preset) -> Result<ImuRecording> {
+    let mut rec = read_imu_csv(path, &preset.layout())?;
+    rec.metadata.insert("preset".into(), preset.name().into());
+    Ok(rec)
+}
+
+/// The text of a file, with a file error naming it.
+fn read_text(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read: {e}")))?;
+    String::from_utf8(bytes).map_err(|e| Error::file(path, format!("not UTF-8 text: {e}")))
+}
+
+/// Split a CSV text into header names and data rows. Returns `(names, rows, first_data_line)` where
+/// each row is `(1-based line number, fields)`.
+type Rows = Vec<(usize, Vec<String>)>;
+fn split_csv(path: &Path, text: &str, header_rows: usize, delimiter: char) -> Result<(Vec<String>, Rows)> {
+    if !(1..=2).contains(&header_rows) {
+        return Err(Error::file(path, format!("header_rows must be 1 or 2, got {header_rows}")));
+    }
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let split = |l: &str| -> Vec<String> {
+        let l = l.strip_suffix(delimiter).unwrap_or(l);
+        l.split(delimiter).map(|f| f.trim().trim_matches('"').trim().to_string()).collect()
+    };
+    let mut headers: Vec<Vec<String>> = Vec::new();
+    for (no, l) in lines.by_ref() {
+        if l.trim().is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let _ = no;
+        headers.push(split(l));
+        if headers.len() == header_rows {
+            break;
+        }
+    }
+    if headers.len() < header_rows {
+        return Err(Error::file(path, format!("expected {header_rows} header row(s), the file has {}", headers.len())));
+    }
+    let names: Vec<String> = if header_rows == 1 {
+        headers[0].clone()
+    } else {
+        let w = headers[0].len().max(headers[1].len());
+        (0..w)
+            .map(|i| {
+                let a = headers[0].get(i).map(String::as_str).unwrap_or("");
+                let b = headers[1].get(i).map(String::as_str).unwrap_or("");
+                format!("{a}/{b}")
+            })
+            .collect()
+    };
+    let rows = lines.filter(|(_, l)| !l.trim().is_empty()).map(|(no, l)| (no, split(l))).collect();
+    Ok((names, rows))
+}
+
+fn find_col(path: &Path, names: &[String], want: &str) -> Result<usize> {
+    let w = want.trim();
+    names.iter().position(|n| n == w).or_else(|| names.iter().position(|n| n.eq_ignore_ascii_case(w))).ok_or_else(
+        || Error::parse(path, 1, 0, format!("no column `{w}` in the header (columns: {})", names.join(", "))),
+    )
+}
+
+fn field(path: &Path, line: usize, fields: &[String], col: usize, what: &str) -> Result<f64> {
+    let f = fields.get(col).ok_or_else(|| {
+        Error::parse(
+            path,
+            line,
+            col + 1,
+            format!("row has {} fields, expected {what} in column {}", fields.len(), col + 1),
+        )
+    })?;
+    let v: f64 =
+        f.parse().map_err(|_| Error::parse(path, line, col + 1, format!("expected a number ({what}), found `{f}`")))?;
+    if !v.is_finite() {
+        return Err(Error::parse(path, line, col + 1, format!("expected a finite number ({what}), found `{f}`")));
+    }
+    Ok(v)
+}
+
+/// Read a raw IMU CSV with an explicit layout. Exact duplicate rows (same time, same values — x-io writes
+/// some) are dropped and counted in `metadata["duplicate_rows_dropped"]`; times must not go backwards.
+pub fn read_imu_csv(path: &Path, layout: &ImuLayout) -> Result<ImuRecording> {
+    let text = read_text(path)?;
+    let (names, rows) = split_csv(path, &text, layout.header_rows, layout.delimiter)?;
+    let acc_c = [
+        find_col(path, &names, &layout.acc[0])?,
+        find_col(path, &names, &layout.acc[1])?,
+        find_col(path, &names, &layout.acc[2])?,
+    ];
+    let gyr_c = [
+        find_col(path, &names, &layout.gyr[0])?,
+        find_col(path, &names, &layout.gyr[1])?,
+        find_col(path, &names, &layout.gyr[2])?,
+    ];
+    let mag_c = match &layout.mag {
+        Some(m) => {
+            Some([find_col(path, &names, &m[0])?, find_col(path, &names, &m[1])?, find_col(path, &names, &m[2])?])
+        }
+        None => None,
+    };
+    let (time_c, time_scale, fixed_rate) = match &layout.time {
+        TimeSource::Column { name, unit } => (Some(find_col(path, &names, name)?), unit.to_s(), None),
+        TimeSource::Rate { rate_hz } => {
+            if !(rate_hz.is_finite() && *rate_hz > 0.0) {
+                return Err(Error::file(path, format!("layout rate_hz must be > 0, got {rate_hz}")));
+            }
+            (None, 1.0, Some(*rate_hz))
+        }
+    };
+    let acc_scale = match layout.acc_unit {
+        AccUnit::Mps2 => 1.0,
+        AccUnit::G => G0_MPS2,
+    };
+    let gyr_scale = match layout.gyr_unit {
+        GyrUnit::Dps => std::f64::consts::PI / 180.0,
+        GyrUnit::Radps => 1.0,
+    };
+    let mut t_raw = Vec::with_capacity(rows.len());
+    let mut acc = Vec::with_capacity(rows.len());
+    let mut gyr = Vec::with_capacity(rows.len());
+    let mut mag = mag_c.map(|_| Vec::with_capacity(rows.len()));
+    let mut dropped = 0usize;
+    let mut prev: Option<&Vec<String>> = None;
+    for (line, f) in &rows {
+        if prev.is_some_and(|p| p == f) && time_c.is_some() {
+            dropped += 1;
+            continue;
+        }
+        let v3 = |c: [usize; 3], what: &str| -> Result<Vector3<f64>> {
+            Ok(Vector3::new(
+                field(path, *line, f, c[0], what)?,
+                field(path, *line, f, c[1], what)?,
+                field(path, *line, f, c[2], what)?,
+            ))
+        };
+        let t = match time_c {
+            Some(c) => field(path, *line, f, c, "time")? * time_scale,
+            None => t_raw.len() as f64 / fixed_rate.unwrap_or(1.0),
+        };
+        if let Some(&tp) = t_raw.last() {
+            if t < tp {
+                return Err(Error::parse(
+                    path,
+                    *line,
+                    time_c.map(|c| c + 1).unwrap_or(0),
+                    format!("time goes backwards ({t} s after {tp} s)"),
+                ));
+            }
+        }
+        t_raw.push(t);
+        acc.push(v3(acc_c, "acceleration")? * acc_scale);
+        gyr.push(v3(gyr_c, "angular rate")? * gyr_scale);
+        if let (Some(m), Some(c)) = (mag.as_mut(), mag_c) {
+            m.push(v3(c, "magnetic field")?);
+        }
+        prev = Some(f);
+    }
+    let n = t_raw.len();
+    if n < 2 {
+        return Err(Error::file(path, format!("expected at least 2 data rows, found {n}")));
+    }
+    let t0 = t_raw[0];
+    let time_s: Vec<f64> = t_raw.iter().map(|t| t - t0).collect();
+    let dur = time_s[n - 1];
+    if dur <= 0.0 {
+        return Err(Error::file(path, "all samples have the same time"));
+    }
+    let mut metadata = BTreeMap::new();
+    let mut dialect = vec![format!("{} header row(s)", layout.header_rows)];
+    if dropped > 0 {
+        metadata.insert("duplicate_rows_dropped".into(), dropped.to_string());
+        dialect.push(format!("{dropped} exact duplicate rows dropped"));
+    }
+    let jitter = timing_jitter(&time_s);
+    if time_c.is_some() {
+        dialect.push(format!("timestamps: relative SD of the sample interval {:.1} %", jitter * 100.0));
+    }
+    Ok(ImuRecording {
+        source: SourceInfo { path: path.to_path_buf(), format: layout.format_name.clone(), dialect },
+        sample_rate_hz: fixed_rate.unwrap_or((n - 1) as f64 / dur),
+        stated_rate_hz: fixed_rate,
+        time_s,
+        acc_s_mps2: Some(acc),
+        gyr_s_radps: Some(gyr),
+        mag_s: mag,
+        valid: vec![true; n],
+        metadata,
+        ..Default::default()
+    })
+}
+
+/// Relative standard deviation of the sample interval (0 for a perfectly regular grid).
+pub fn timing_jitter(time_s: &[f64]) -> f64 {
+    if time_s.len() < 3 {
+        return 0.0;
+    }
+    let dt: Vec<f64> = time_s.windows(2).map(|w| w[1] - w[0]).collect();
+    let m = dt.iter().sum::<f64>() / dt.len() as f64;
+    if m <= 0.0 {
+        return 0.0;
+    }
+    let v = dt.iter().map(|d| (d - m).powi(2)).sum::<f64>() / dt.len() as f64;
+    v.sqrt() / m
+}
+
+/// The layout of a marker CSV: header rows, unit, rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarkerLayout {
+    /// Header rows: 2 = marker-name row + axis row (`x`/`y`/`z`), the gaitmap layout.
+    pub header_rows: usize,
+    /// Metres per file unit (mm → 0.001).
+    pub unit_m: f64,
+    /// Frame rate, Hz (the file has no time column).
+    pub rate_hz: f64,
+    #[serde(default = "comma")]
+    pub delimiter: char,
+}
+
+impl MarkerLayout {
+    /// gaitmap's `mocap_sample.csv`: two header rows (marker, axis), an index column, mm, 100 Hz.
+    pub fn gaitmap() -> Self {
+        MarkerLayout { header_rows: 2, unit_m: 0.001, rate_hz: 100.0, delimiter: ',' }
+    }
+}
+
+/// Read a marker CSV with two header rows (marker names; axes `x`, `y`, `z`). Columns whose axis is not
+/// x/y/z (an index column) are ignored. Empty or NaN fields are "not seen".
+pub fn read_marker_csv(path: &Path, layout: &MarkerLayout) -> Result<MocapRecording> {
+    if layout.header_rows != 2 {
+        return Err(Error::file(path, "the generic marker reader needs 2 header rows (marker, axis)"));
+    }
+    if !(layout.rate_hz.is_finite() && layout.rate_hz > 0.0 && layout.unit_m > 0.0) {
+        return Err(Error::file(path, "marker layout needs rate_hz > 0 and unit_m > 0"));
+    }
+    let text = read_text(path)?;
+    let (names, rows) = split_csv(path, &text, 2, layout.delimiter)?;
+    // marker name → [col x, col y, col z]
+    let mut order: Vec<String> = Vec::new();
+    let mut cols: BTreeMap<String, [Option<usize>; 3]> = BTreeMap::new();
+    for (i, n) in names.iter().enumerate() {
+        let (m, ax) = n.split_once('/').unwrap_or((n.as_str(), ""));
+        let k = match ax.to_ascii_lowercase().as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => 2,
+            _ => continue,
+        };
+        if m.is_empty() {
+            return Err(Error::parse(path, 1, i + 1, "axis column without a marker name"));
+        }
+        if !cols.contains_key(m) {
+            order.push(m.to_string());
+        }
+        cols.entry(m.to_string()).or_insert([None; 3])[k] = Some(i);
+    }
+    let mut markers = Vec::new();
+    let mut idx = Vec::new();
+    for m in &order {
+        let c = cols[m];
+        match c {
+            [Some(x), Some(y), Some(z)] => {
+                idx.push([x, y, z]);
+                markers.push(MarkerTrajectory { name: m.clone(), positions_m: Vec::with_capacity(rows.len()) });
+            }
+            _ => return Err(Error::parse(path, 2, 0, format!("marker `{m}` lacks one of the x, y, z columns"))),
+        }
+    }
+    if markers.is_empty() {
+        return Err(Error::file(path, "no marker columns (expected a marker-name row and an x/y/z axis row)"));
+    }
+    for (line, f) in &rows {
+        for (m, c) in markers.iter_mut().zip(&idx) {
+            let mut v = [0.0; 3];
+            let mut seen = true;
+            for k in 0..3 {
+                let s = f.get(c[k]).map(String::as_str).unwrap_or("");
+                if s.is_empty() || s.eq_ignore_ascii_case("nan") {
+                    seen = false;
+                    continue;
+                }
+                v[k] = s
+                    .parse::<f64>()
+                    .map_err(|_| Error::parse(path, *line, c[k] + 1, format!("expected a coordinate, found `{s}`")))?;
+                if !v[k].is_finite() {
+                    seen = false;
+                }
+            }
+            m.positions_m.push(seen.then(|| Vector3::new(v[0], v[1], v[2]) * layout.unit_m));
+        }
+    }
+    let n = rows.len();
+    Ok(MocapRecording {
+        source: SourceInfo {
+            path: path.to_path_buf(),
+            format: "marker CSV (two header rows)".into(),
+            dialect: vec![format!("{} markers, unit {} m", markers.len(), layout.unit_m)],
+        },
+        rate_hz: layout.rate_hz,
+        time_s: (0..n).map(|i| i as f64 / layout.rate_hz).collect(),
+        markers,
+        events: Vec::new(),
+        metadata: BTreeMap::new(),
+    })
+}
+
+/// Rename markers: every `(from, to)` pair renames marker `from` to `to` (e.g. `("L_FCC", "heel")`).
+/// Returns an error naming a `from` that the recording does not have.
+pub fn rename_markers(rec: &mut MocapRecording, map: &[(&str, &str)]) -> Result<()> {
+    for (from, to) in map {
+        let m = rec.markers.iter_mut().find(|m| m.name == *from).ok_or_else(|| {
+            Error::Other(format!("{}: no marker `{from}` to rename to `{to}`", rec.source.path.display()))
+        })?;
+        m.name = to.to_string();
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn tmp(text: &str) -> tempfile::NamedTempFile {
+        let mut f = tempfile::NamedTempFile::new().unwrap();
+        f.write_all(text.as_bytes()).unwrap();
+        f
+    }
+
+    #[test]
+    fn two_row_header_and_units() {
+        let f =
+            tmp("sensor,l,l,l,l,l,l\naxis,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n0,1,0,9.8,180,0,0\n1,1,0,9.8,0,90,0\n");
+        let layout = ImuLayout {
+            header_rows: 2,
+            delimiter: ',',
+            time: TimeSource::Rate { rate_hz: 100.0 },
+            acc: ["l/acc_x".into(), "l/acc_y".into(), "l/acc_z".into()],
+            acc_unit: AccUnit::Mps2,
+            gyr: ["l/gyr_x".into(), "l/gyr_y".into(), "l/gyr_z".into()],
+            gyr_unit: GyrUnit::Dps,
+            mag: None,
+            format_name: "t".into(),
+        };
+        let r = read_imu_csv(f.path(), &layout).unwrap();
+        assert_eq!(r.len(), 2);
+        assert!((r.gyr_s_radps.as_ref().unwrap()[0].x - std::f64::consts::PI).abs() < 1e-12);
+        assert!((r.time_s[1] - 0.01).abs() < 1e-12);
+    }
+
+    #[test]
+    fn xio_units_duplicates_and_bad_field() {
+        let h = "Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s),Gyroscope Z (deg/s),Accelerometer X (g),Accelerometer Y (g),Accelerometer Z (g)\n";
+        let f = tmp(&format!(
+            "{h}0,0,0,0,0,0,1\n0.0025,0,0,0,0,0,1\n0.0025,0,0,0,0,0,1\n0.005,0,0,57.29577951308232,0,0,1\n"
+        ));
+        let r = read_with_preset(f.path(), Preset::Xio).unwrap();
+        assert_eq!(r.len(), 3);
+        assert_eq!(r.metadata["duplicate_rows_dropped"], "1");
+        assert!((r.acc_s_mps2.as_ref().unwrap()[0].z - G0_MPS2).abs() < 1e-12);
+        assert!((r.gyr_s_radps.as_ref().unwrap()[2].z - 1.0).abs() < 1e-9);
+        let f = tmp(&format!("{h}0,0,0,0,0,0,1\n0.0025,0,x,0,0,0,1\n"));
+        let e = read_with_preset(f.path(), Preset::Xio).unwrap_err().to_string();
+        assert!(e.contains(":3:3:") && e.contains("`x`"), "{e}");
+        let f = tmp("a,b\n1,2\n");
+        let e = read_with_preset(f.path(), Preset::Xio).unwrap_err().to_string();
+        assert!(e.contains("no column `Accelerometer X (g)`"), "{e}");
+    }
+
+    #[test]
+    fn presets_by_name() {
+        assert_eq!(Preset::from_name("GAITMAP-left").unwrap(), Preset::GaitmapLeft);
+        assert_eq!(Preset::from_name("x-io").unwrap(), Preset::Xio);
+        assert!(Preset::from_name("dot").unwrap_err().to_string().contains("gaitmap-right"));
+        for (p, n) in Preset::ALL {
+            assert_eq!(p.name(), n);
+        }
+    }
+
+    #[test]
+    fn layout_from_toml() {
+        let t = r#"
+header_rows = 1
+time = { column = { name = "t_ms", unit = "ms" } }
+acc = ["ax", "ay", "az"]
+acc_unit = "g"
+gyr = ["gx", "gy", "gz"]
+gyr_unit = "radps"
+"#;
+        let l: ImuLayout = toml::from_str(t).unwrap();
+        let f = tmp("t_ms,ax,ay,az,gx,gy,gz\n1000,0,0,1,0,0,1\n1010,0,0,1,0,0,1\n");
+        let r = read_imu_csv(f.path(), &l).unwrap();
+        assert!((r.time_s[1] - 0.01).abs() < 1e-12 && (r.sample_rate_hz - 100.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn markers_two_rows_missing_and_rename() {
+        let f = tmp(",A,A,A,B,B,B\n,x,y,z,x,y,z\n0,1000,0,0,,,\n1,1000,10,0,5,5,5\n");
+        let mut r = read_marker_csv(f.path(), &MarkerLayout::gaitmap()).unwrap();
+        assert_eq!(r.markers.len(), 2);
+        assert!(r.markers[1].positions_m[0].is_none());
+        assert!((r.markers[0].positions_m[1].unwrap() - Vector3::new(1.0, 0.01, 0.0)).norm() < 1e-12);
+        rename_markers(&mut r, &[("A", "heel")]).unwrap();
+        assert!(r.marker("heel").is_some());
+        assert!(rename_markers(&mut r, &[("Z", "toe")]).is_err());
+    }
+}

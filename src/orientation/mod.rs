@@ -1,0 +1,328 @@
+//! Orientation estimation for recordings without a (trusted) vendor orientation (issue 7).
+//!
+//! [`signals_from_raw`] turns an [`ImuRecording`] with raw accelerometer + gyroscope data (or DOT `dv`/`dq`)
+//! into the estimator's [`InertialSignals`], with `q_LS` from the source chosen in
+//! `params.orientation.source`:
+//! - `vendor`: the file's quaternion (as [`crate::signal::inertial::from_recording`]);
+//! - `strapdown`: [`strapdown`], gyroscope integration from each mid-stance with a tilt reset from gravity
+//!   at every stance (Wouda 2021, Tan 2021), no magnetometer;
+//! - `vqf`: basic 6D VQF ([`vqf`]), no magnetometer;
+//! - `auto`: `vendor` if the file has a quaternion, else `strapdown`.
+//!
+//! L is a local level frame with z up; without a magnetometer its heading is arbitrary (the estimator's
+//! heading reset at every stride start removes it) but continuous, so strides can be chained.
+//!
+//! Irregular timestamps (x-io) are resampled first ([`crate::signal::resample`]): to
+//! `params.orientation.resample_hz` when that is > 0, else to the recording's mean rate when the sample
+//! interval jitters by more than 1 % or repeats.
+
+pub mod strapdown;
+pub mod vqf;
+
+use crate::calibration::{self, SensorToFoot};
+use crate::error::{Error, Result};
+use crate::model::{ImuRecording, Side};
+use crate::params::{OrientationSource, Params};
+use crate::signal::inertial::{self, InertialSignals};
+use crate::signal::resample;
+use nalgebra::Vector3;
+
+impl std::str::FromStr for OrientationSource {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "auto" => Ok(OrientationSource::Auto),
+            "vendor" | "file" => Ok(OrientationSource::Vendor),
+            "strapdown" => Ok(OrientationSource::Strapdown),
+            "vqf" => Ok(OrientationSource::Vqf),
+            o => Err(format!("orientation must be auto | vendor | strapdown | vqf, got `{o}`")),
+        }
+    }
+}
+
+impl OrientationSource {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            OrientationSource::Auto => "auto",
+            OrientationSource::Vendor => "vendor",
+            OrientationSource::Strapdown => "strapdown",
+            OrientationSource::Vqf => "vqf",
+        }
+    }
+}
+
+/// Estimator inputs from a raw recording, with what was done to get them.
+#[derive(Debug, Clone)]
+pub struct RawSignals {
+    /// The estimator's inputs (`q_LS` from `source`).
+    pub signals: InertialSignals,
+    /// The recording the signals were made from (the resampled one where resampling happened).
+    pub recording: ImuRecording,
+    /// The orientation source actually used (never `Auto`).
+    pub source: OrientationSource,
+    /// Input rate before resampling, Hz, if the recording was resampled.
+    pub resampled_from_hz: Option<f64>,
+    /// Gyroscope bias removed (from the longest still period ≥ 1 s), rad/s, sensor frame.
+    pub gyr_bias_radps: Option<Vector3<f64>>,
+    /// Strapdown only: tilt correction at each stance after the first, degrees.
+    pub tilt_corrections_deg: Vec<f64>,
+    /// What was done, in words (for the step inspector and warnings).
+    pub notes: Vec<String>,
+}
+
+/// Acc (m/s²) and gyr (rad/s) in S from a recording: the `Acc`/`Gyr` columns, else `dv`/`dq`.
+type AccGyr = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+
+fn raw_acc_gyr(rec: &ImuRecording) -> Result<AccGyr> {
+    let n = rec.len();
+    match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
+        (Some(a), Some(g), _, _) if a.len() == n && g.len() == n => Ok((a.clone(), g.clone())),
+        (_, _, Some(dv), Some(dq)) if dv.len() == n && dq.len() == n && rec.sample_rate_hz > 0.0 => {
+            let dt = 1.0 / rec.sample_rate_hz;
+            Ok((dv.iter().map(|v| v / dt).collect(), dq.iter().map(|q| inertial::gyr_from_dq(q, dt)).collect()))
+        }
+        _ => Err(Error::CannotEstimate(format!(
+            "{}: orientation estimation needs Acc + Gyr (or dv + dq) columns; the file has {}",
+            rec.source.path.display(),
+            inertial::describe_content(rec)
+        ))),
+    }
+}
+
+/// Estimator inputs from a recording, estimating `q_LS` when asked or needed (module docs).
+pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignals> {
+    params.validate()?;
+    let path = rec.source.path.display().to_string();
+    let src = match params.orientation.source {
+        OrientationSource::Auto if rec.quat_ls.is_some() => OrientationSource::Vendor,
+        OrientationSource::Auto => OrientationSource::Strapdown,
+        s => s,
+    };
+    let mut notes = Vec::new();
+    if src == OrientationSource::Vendor {
+        if rec.quat_ls.is_none() {
+            return Err(Error::CannotEstimate(format!(
+                "{path}: orientation source `vendor` but the file has no quaternion; use strapdown or vqf"
+            )));
+        }
+        if params.orientation.resample_hz > 0.0 {
+            notes.push("resample_hz ignored: the vendor orientation is used on the file's own grid".into());
+        }
+        let signals = inertial::from_recording(rec)?;
+        notes.push("orientation: the file's quaternion (vendor)".into());
+        return Ok(RawSignals {
+            signals,
+            recording: rec.clone(),
+            source: src,
+            resampled_from_hz: None,
+            gyr_bias_radps: None,
+            tilt_corrections_deg: Vec::new(),
+            notes,
+        });
+    }
+    if rec.len() < 2 {
+        return Err(Error::CannotEstimate(format!("{path}: the recording has {} sample(s)", rec.len())));
+    }
+    // Work on acc/gyr columns (derive them from dv/dq if needed), then resample if asked or irregular.
+    let (acc, gyr) = raw_acc_gyr(rec)?;
+    let mut work = rec.clone();
+    work.acc_s_mps2 = Some(acc);
+    work.gyr_s_radps = Some(gyr);
+    work.quat_ls = None;
+    let target = if params.orientation.resample_hz > 0.0 {
+        Some(params.orientation.resample_hz)
+    } else if resample::is_irregular(&rec.time_s) {
+        let r = (rec.len() - 1) as f64 / rec.duration_s().max(1e-9);
+        notes.push(format!("irregular timestamps: resampled to the mean rate {r:.2} Hz"));
+        Some(r)
+    } else {
+        None
+    };
+    let mut resampled_from_hz = None;
+    if let Some(r) = target {
+        work = resample::resample_recording(&work, r)?;
+        resampled_from_hz = Some(rec.sample_rate_hz);
+        notes.push(format!("resampled {:.2} Hz → {r:.2} Hz (interval means)", rec.sample_rate_hz));
+    }
+    let rate = work.sample_rate_hz;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(Error::CannotEstimate(format!("{path}: no valid sample rate")));
+    }
+    let acc = work.acc_s_mps2.clone().unwrap_or_default();
+    let mut gyr = work.gyr_s_radps.clone().unwrap_or_default();
+    let n = work.len();
+    let valid = if work.valid.len() == n { work.valid.clone() } else { vec![true; n] };
+    let gyr_bias_radps = still_gyro_bias(&acc, &gyr, &valid, rate, params);
+    if let Some(b) = gyr_bias_radps {
+        for g in &mut gyr {
+            *g -= b;
+        }
+        let bd = b.map(f64::to_degrees);
+        notes.push(format!(
+            "gyroscope bias ({:.3}, {:.3}, {:.3}) °/s from the longest still period removed",
+            bd.x, bd.y, bd.z
+        ));
+    }
+    let mut tilt_corrections_deg = Vec::new();
+    let quat = match src {
+        OrientationSource::Vqf => {
+            notes.push(format!("orientation: basic 6D VQF, τ_acc = {} s", params.orientation.vqf_tau_acc_s));
+            vqf::run(&acc, &gyr, rate, params.orientation.vqf_tau_acc_s)
+        }
+        _ => {
+            let det = crate::stance::detect(&acc, &gyr, &valid, rate, params);
+            if det.stances.is_empty() {
+                notes.push("strapdown: no mid-stance found, pure gyroscope integration (tilt will drift)".into());
+            }
+            let sd = strapdown::integrate(&acc, &gyr, rate, &det.stances);
+            notes.push(format!(
+                "orientation: strapdown with tilt reset at {} mid-stances (median correction {:.2}°)",
+                det.stances.len(),
+                median(&sd.tilt_corrections_deg).unwrap_or(0.0)
+            ));
+            tilt_corrections_deg = sd.tilt_corrections_deg;
+            sd.quat_ls
+        }
+    };
+    work.quat_ls = Some(quat.clone());
+    work.gyr_s_radps = Some(gyr.clone());
+    work.metadata.insert("orientation_source".into(), src.as_str().into());
+    let signals = InertialSignals {
+        time_s: work.time_s.clone(),
+        rate_hz: rate,
+        acc_s_mps2: acc,
+        gyr_s_radps: gyr,
+        quat_ls: quat,
+        valid,
+        gaps: work.gaps.clone(),
+    };
+    Ok(RawSignals {
+        signals,
+        recording: work,
+        source: src,
+        resampled_from_hz,
+        tilt_corrections_deg,
+        gyr_bias_radps,
+        notes,
+    })
+}
+
+/// Gyroscope bias, rad/s (S): the mean angular rate over the longest detected still period, if it lasts
+/// ≥ 1 s and its mean rate is below 3 °/s (a standing period, not a slow foot roll).
+pub fn still_gyro_bias(
+    acc: &[Vector3<f64>],
+    gyr: &[Vector3<f64>],
+    valid: &[bool],
+    rate_hz: f64,
+    params: &Params,
+) -> Option<Vector3<f64>> {
+    let det = crate::stance::detect(acc, gyr, valid, rate_hz, params);
+    let s = det.stances.iter().max_by_key(|s| s.len())?;
+    if (s.len() as f64) < rate_hz {
+        return None;
+    }
+    let m: Vector3<f64> = gyr[s.start..=s.end].iter().sum::<Vector3<f64>>() / s.len() as f64;
+    (m.norm().to_degrees() < 3.0).then_some(m)
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    Some(s[s.len() / 2])
+}
+
+/// Sensor-to-foot calibration from a walking trial alone (no calibration trials), `R_FS`:
+/// z from the first still period of ≥ `still_s` seconds (gravity), the medio-lateral axis y from the
+/// first principal component of the gyroscope over the swing samples (foot flexion dominates walking
+/// rotation), x = y × z, and the forward sign fixed so that strides go forward
+/// ([`crate::estimate::resolve_forward`]). This is the dynamic calibration of the thesis with the
+/// walking swing phases as the flexion trial.
+pub fn walking_pca_calibration(
+    signals: &InertialSignals,
+    side: Side,
+    params: &Params,
+    still_s: f64,
+) -> Result<SensorToFoot> {
+    let det = crate::stance::detect(&signals.acc_s_mps2, &signals.gyr_s_radps, &signals.valid, signals.rate_hz, params);
+    let need = (signals.rate_hz * still_s).round() as usize;
+    let st = det.stances.iter().find(|s| s.len() >= need).ok_or_else(|| {
+        Error::CannotEstimate(format!("walking calibration: no still period of ≥ {still_s} s to find gravity"))
+    })?;
+    let still = &signals.acc_s_mps2[st.start..=st.end];
+    let swing: Vec<Vector3<f64>> = (0..signals.len())
+        .filter(|&i| !det.in_stance(i) && det.gyr_norm_dps[i] > params.stance.gyr_norm_max_dps)
+        .map(|i| signals.gyr_s_radps[i])
+        .collect();
+    let c = calibration::dynamic(still, &swing)?;
+    crate::estimate::resolve_forward(signals, &c, side, params)
+}
+
+/// Fixture-style calibration from a walking trial: tilt from the first still period of ≥ `still_s` s,
+/// yaw = `yaw_deg` (the sensor's x axis taken as the foot's forward axis when 0).
+pub fn still_fixture_calibration(
+    signals: &InertialSignals,
+    params: &Params,
+    still_s: f64,
+    yaw_deg: f64,
+) -> Result<SensorToFoot> {
+    let det = crate::stance::detect(&signals.acc_s_mps2, &signals.gyr_s_radps, &signals.valid, signals.rate_hz, params);
+    let need = (signals.rate_hz * still_s).round() as usize;
+    let st = det.stances.iter().find(|s| s.len() >= need).ok_or_else(|| {
+        Error::CannotEstimate(format!("fixture calibration: no still period of ≥ {still_s} s to level the sensor"))
+    })?;
+    calibration::fixture(&signals.acc_s_mps2[st.start..=st.end], yaw_deg)
+}
+
+/// Chain the strides of an estimate in L: stride `k`'s end point (F, m) is rotated back by its heading
+/// ψ₀ (`p_L = Rz(ψ₀)·p_F`) and added to the sum of the previous ones. Returns the foot position at every
+/// stride end, m, in L (horizontal components meaningful; z accumulates the vertical drift).
+pub fn chain_strides(est: &crate::estimate::Estimate) -> Vec<Vector3<f64>> {
+    let mut p = Vector3::zeros();
+    est.strides
+        .iter()
+        .map(|s| {
+            let r = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), s.heading_l_deg.to_radians());
+            p += r * s.end_pos_f_m;
+            p
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parse_sources() {
+        assert_eq!("VQF".parse::<OrientationSource>().unwrap(), OrientationSource::Vqf);
+        assert!("madgwick".parse::<OrientationSource>().unwrap_err().contains("strapdown"));
+        for s in
+            [OrientationSource::Auto, OrientationSource::Vendor, OrientationSource::Strapdown, OrientationSource::Vqf]
+        {
+            assert_eq!(s.as_str().parse::<OrientationSource>().unwrap(), s);
+        }
+    }
+
+    #[test]
+    fn vendor_without_quaternion_is_an_error() {
+        let rec = ImuRecording {
+            sample_rate_hz: 100.0,
+            time_s: vec![0.0, 0.01, 0.02],
+            acc_s_mps2: Some(vec![Vector3::z() * 9.81; 3]),
+            gyr_s_radps: Some(vec![Vector3::zeros(); 3]),
+            valid: vec![true; 3],
+            ..Default::default()
+        };
+        let mut p = Params::default();
+        p.orientation.source = OrientationSource::Vendor;
+        assert!(signals_from_raw(&rec, &p).unwrap_err().to_string().contains("no quaternion"));
+        p.orientation.source = OrientationSource::Auto;
+        let r = signals_from_raw(&rec, &p).unwrap();
+        assert_eq!(r.source, OrientationSource::Strapdown);
+        let up = r.signals.quat_ls[1] * r.signals.acc_s_mps2[1];
+        assert!((up.normalize() - Vector3::z()).norm() < 1e-9);
+    }
+}

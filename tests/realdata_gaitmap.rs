@@ -1,0 +1,115 @@
+//! Real walking with an optical reference: the gaitmap example (subject 5047, NilsPod on the lateral
+//! side of both shoes, 204.8 Hz raw acc + gyro; foot markers at 100 Hz, synchronised). See
+//! docs/realdata.md for the method and the numbers these bounds protect: each bound is the value first
+//! achieved plus 0.3°.
+
+mod realdata_common;
+use fpalab::analysis;
+use fpalab::io::generic::{self, Preset};
+use fpalab::params::{CalibrationMode, OrientationSource, Params};
+use realdata_common::*;
+
+struct Run {
+    traj: Figures,
+    pdp: Figures,
+    turn_strides: usize,
+}
+
+/// fpalab on one foot of the gaitmap example vs the marker FPA (strides matched by time).
+fn run(preset: Preset, resample_hz: f64, cal: CalibrationMode, src: OrientationSource) -> Run {
+    let side = preset.side().unwrap();
+    let path = data("gaitmap/imu_sample.csv");
+    let rec = generic::read_with_preset(&path, preset).unwrap();
+    assert!((rec.sample_rate_hz - 204.8).abs() < 1e-9);
+    let (layout, names) = preset.markers().unwrap();
+    let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
+    let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), side);
+    let mut p = Params::default();
+    p.orientation.resample_hz = resample_hz;
+    p.orientation.source = src;
+    p.calibration = cal;
+    let a = analysis::analyze_raw(&path, rec, side, &p).unwrap();
+    if resample_hz > 0.0 {
+        assert!((a.signals.rate_hz - resample_hz).abs() < 1e-9);
+    }
+    let pairs = pair(&a.estimate, &ms, false);
+    let traj = figures(&pairs);
+    let pdp = figures(&pair(&a.estimate, &ms, true));
+    eprintln!(
+        "{preset:?} {resample_hz} Hz {cal:?} {src:?}: {} fpalab strides, {} matched, {} straight | trajectory: offset {:.2} SD {:.2} MAE {:.2}; first-3 offset: MAE {:.2} bias {:.2} | PDP: offset {:.2} SD {:.2} MAE {:.2}; first-3: MAE {:.2} bias {:.2} | marker mean {:.2}, fpalab mean {:.2}",
+        a.estimate.strides.len(), pairs.len(), traj.n, traj.offset_deg, traj.sd_deg, traj.mae_deg, traj.mae_cal3_deg,
+        traj.bias_cal3_deg, pdp.offset_deg, pdp.sd_deg, pdp.mae_deg, pdp.mae_cal3_deg, pdp.bias_cal3_deg,
+        traj.marker_mean_deg, traj.imu_mean_deg
+    );
+    Run { traj, pdp, turn_strides: pairs.iter().filter(|p| p.turn).count() }
+}
+
+/// Bounds: (SD, MAE, first-3 MAE) of the trajectory method and of the PDP method, degrees.
+fn check(r: &Run, traj: [f64; 3], pdp: [f64; 3]) {
+    let got = |f: &Figures| [f.sd_deg, f.mae_deg, f.mae_cal3_deg];
+    for (name, g, b) in [("trajectory", got(&r.traj), traj), ("pdp", got(&r.pdp), pdp)] {
+        for (k, what) in ["SD", "MAE", "first-3 MAE"].iter().enumerate() {
+            assert!(g[k] <= b[k], "{name} {what} {:.2}° exceeds its bound {:.2}°", g[k], b[k]);
+        }
+    }
+    assert!(r.traj.n >= 20, "only {} straight strides matched", r.traj.n);
+    assert!(r.turn_strides >= 1, "the 180° turn was not flagged");
+}
+
+const FIX: CalibrationMode = CalibrationMode::Fixture;
+const SD: OrientationSource = OrientationSource::Strapdown;
+const VQF: OrientationSource = OrientationSource::Vqf;
+
+#[test]
+fn left_native_strapdown() {
+    check(&run(Preset::GaitmapLeft, 0.0, FIX, SD), [1.55, 1.30, 1.36], [2.08, 1.68, 2.13]);
+}
+
+#[test]
+fn left_60hz_strapdown() {
+    check(&run(Preset::GaitmapLeft, 60.0, FIX, SD), [1.62, 1.33, 1.44], [2.14, 1.74, 2.36]);
+}
+
+#[test]
+fn right_native_strapdown() {
+    check(&run(Preset::GaitmapRight, 0.0, FIX, SD), [1.39, 1.16, 1.56], [2.36, 1.96, 1.94]);
+}
+
+#[test]
+fn right_60hz_strapdown() {
+    check(&run(Preset::GaitmapRight, 60.0, FIX, SD), [1.40, 1.14, 1.56], [2.23, 1.90, 1.85]);
+}
+
+#[test]
+fn left_vqf_native_and_60hz() {
+    check(&run(Preset::GaitmapLeft, 0.0, FIX, VQF), [1.88, 1.50, 1.87], [2.19, 1.84, 1.89]);
+    check(&run(Preset::GaitmapLeft, 60.0, FIX, VQF), [1.93, 1.54, 2.06], [2.20, 1.81, 1.84]);
+}
+
+#[test]
+fn right_vqf_native_and_60hz() {
+    check(&run(Preset::GaitmapRight, 0.0, FIX, VQF), [1.37, 1.14, 1.43], [2.16, 1.75, 1.99]);
+    check(&run(Preset::GaitmapRight, 60.0, FIX, VQF), [1.37, 1.14, 1.38], [2.12, 1.75, 1.85]);
+}
+
+/// Both feet toe out in the markers (gaitmap: left ≈ 6–14°, right ≈ 3–9°), and fpalab's sign convention
+/// gives positive toe-out for both feet with the sensor's x axis taken as forward (gaitmap's foot sensor
+/// frame: x to the shoe tip, y left, z up, for both feet). A wrong side sign would make one foot negative.
+#[test]
+fn both_feet_toe_out_positive() {
+    let l = run(Preset::GaitmapLeft, 0.0, FIX, SD);
+    let r = run(Preset::GaitmapRight, 0.0, FIX, SD);
+    assert!((6.0..14.0).contains(&l.traj.marker_mean_deg), "left marker FPA {}", l.traj.marker_mean_deg);
+    assert!((3.0..9.0).contains(&r.traj.marker_mean_deg), "right marker FPA {}", r.traj.marker_mean_deg);
+    assert!(l.traj.imu_mean_deg > 3.0 && r.traj.imu_mean_deg > 3.0, "{} {}", l.traj.imu_mean_deg, r.traj.imu_mean_deg);
+}
+
+/// The dynamic calibration on walking alone (PCA of the swing gyroscope) finds the walking direction, not
+/// the foot axis: its FPA is near 0 for both feet whatever the true FPA (documented in docs/realdata.md);
+/// the stride-to-stride variation is the same as with the fixture calibration.
+#[test]
+fn walking_pca_removes_the_mean_fpa() {
+    let r = run(Preset::GaitmapRight, 0.0, CalibrationMode::Dynamic, SD);
+    assert!(r.traj.imu_mean_deg.abs() < 5.0, "{}", r.traj.imu_mean_deg);
+    assert!(r.traj.sd_deg < 1.4, "{}", r.traj.sd_deg);
+}

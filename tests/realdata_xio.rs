@@ -1,0 +1,85 @@
+//! Real walking without a reference: x-io's short walk (NGIMU on a foot, ~400 Hz with jittering and
+//! repeated timestamps, gyro deg/s, acc g). The walk returns to its start, so the drift-corrected
+//! trajectory chained stride by stride must close the loop.
+
+mod realdata_common;
+use fpalab::analysis;
+use fpalab::io::generic::{self, Preset};
+use fpalab::model::Side;
+use fpalab::orientation;
+use fpalab::params::{CalibrationMode, OrientationSource, Params};
+use realdata_common::*;
+
+fn closure(resample_hz: f64, src: OrientationSource, trim: bool) -> (f64, f64, usize) {
+    let path = data("xio/short_walk.csv");
+    let mut rec = generic::read_with_preset(&path, Preset::Xio).unwrap();
+    let mut p = Params::default();
+    p.orientation.resample_hz = resample_hz;
+    p.orientation.source = src;
+    p.calibration = CalibrationMode::Fixture;
+    let a = analysis::analyze_raw(&path, rec.clone(), Side::Right, &p).unwrap();
+    let a = if trim {
+        // keep 1.5 s of the standing periods before the first and after the last step
+        let st = &a.estimate.stance.stances;
+        let (first, last) = (st[0], st[st.len() - 1]);
+        let t = &a.estimate.time_s;
+        rec = fpalab::signal::resample::crop(&rec, t[first.end] - 1.5, t[last.start] + 1.5);
+        analysis::analyze_raw(&path, rec, Side::Right, &p).unwrap()
+    } else {
+        a
+    };
+    let chain = orientation::chain_strides(&a.estimate);
+    let end = chain.last().copied().unwrap_or_default();
+    let path_len: f64 = a.estimate.strides.iter().map(|s| s.stride_length_m).sum();
+    let err = (end.x * end.x + end.y * end.y).sqrt();
+    if std::env::var("XIO_DEBUG").is_ok() {
+        for (s, c) in a.estimate.strides.iter().zip(&chain) {
+            eprintln!(
+                "  {:6.2}-{:6.2} s psi {:8.2} pF ({:6.3},{:6.3},{:6.3}) chain ({:6.2},{:6.2})",
+                s.t_start_s, s.t_end_s, s.heading_l_deg, s.end_pos_f_m.x, s.end_pos_f_m.y, s.end_pos_f_m.z, c.x, c.y
+            );
+        }
+    }
+    eprintln!("x-io {resample_hz} Hz {src:?} trim {trim}: {} strides, path {path_len:.2} m, end ({:.3}, {:.3}, {:.3}) m, horizontal error {err:.3} m; {:?}", a.estimate.strides.len(), end.x, end.y, end.z, a.warnings);
+    (err, path_len, a.estimate.strides.len())
+}
+
+/// Untrimmed, the first stride runs from the middle of 15 s of standing to the first step and is
+/// integrated over ~9 s: the loop does not close (documented limitation of mid-stance-to-mid-stance strides).
+#[test]
+fn loop_untrimmed() {
+    let (err, len, n) = closure(0.0, OrientationSource::Strapdown, false);
+    assert!(n >= 15 && len > 20.0, "{n} strides, {len} m");
+    assert!(err < 2.2, "{err}");
+}
+
+/// Standing trimmed to 1.5 s at both ends: the chained strides close the loop.
+#[test]
+fn loop_closes_strapdown() {
+    let (e_native, len, _) = closure(0.0, OrientationSource::Strapdown, true);
+    assert!(len > 20.0 && len < 26.0, "path {len} m");
+    assert!(e_native < 0.5, "native rate: {e_native} m");
+    let (e100, _, _) = closure(100.0, OrientationSource::Strapdown, true);
+    assert!(e100 < 0.15, "100 Hz: {e100} m");
+    let (e60, _, _) = closure(60.0, OrientationSource::Strapdown, true);
+    assert!(e60 < 0.2, "60 Hz: {e60} m");
+}
+
+#[test]
+fn loop_closes_vqf() {
+    let (e_native, _, _) = closure(0.0, OrientationSource::Vqf, true);
+    assert!(e_native < 1.0, "native rate: {e_native} m");
+    let (e60, _, _) = closure(60.0, OrientationSource::Vqf, true);
+    assert!(e60 < 0.25, "60 Hz: {e60} m");
+}
+
+/// The reader drops x-io's repeated rows and the resampler makes a uniform grid.
+#[test]
+fn xio_timestamps() {
+    let rec = generic::read_with_preset(&data("xio/short_walk.csv"), Preset::Xio).unwrap();
+    assert_eq!(rec.metadata["duplicate_rows_dropped"], "205");
+    assert!(fpalab::signal::resample::is_irregular(&rec.time_s));
+    let r = fpalab::signal::resample::resample_recording(&rec, 100.0).unwrap();
+    assert!(!fpalab::signal::resample::is_irregular(&r.time_s));
+    assert!((r.duration_s() - rec.duration_s()).abs() < 0.01);
+}

@@ -5,7 +5,7 @@
 //! 4. the still run lasts at least `min_duration_s`.
 
 use crate::params::Params;
-use crate::signal::window::moving_variance;
+use crate::signal::window::moving_variance_into;
 use nalgebra::Vector3;
 
 /// One detected mid-stance phase, sample indices inclusive.
@@ -62,37 +62,52 @@ impl StanceDetection {
 /// Run the detector on specific force (m/s², any frame) and angular rate (rad/s) at `rate_hz`.
 /// Samples with `valid[i] == false` never count as still.
 pub fn detect(acc_mps2: &[Vector3<f64>], gyr_radps: &[Vector3<f64>], valid: &[bool], rate_hz: f64, params: &Params) -> StanceDetection {
+    let mut d = StanceDetection::default();
+    detect_into(acc_mps2, gyr_radps, valid, rate_hz, params, &mut d);
+    d
+}
+
+/// As [`detect`], reusing `out`'s buffers.
+pub fn detect_into(
+    acc_mps2: &[Vector3<f64>],
+    gyr_radps: &[Vector3<f64>],
+    valid: &[bool],
+    rate_hz: f64,
+    params: &Params,
+    out: &mut StanceDetection,
+) {
     let p = &params.stance;
     let c = params.samples(rate_hz);
     let n = acc_mps2.len().min(gyr_radps.len());
-    let acc_norm: Vec<f64> = acc_mps2[..n].iter().map(|a| a.norm()).collect();
-    let gyr_norm_dps: Vec<f64> = gyr_radps[..n].iter().map(|w| w.norm().to_degrees()).collect();
-    let acc_var = moving_variance(&acc_norm, c.acc_var_half_window);
-    let still: Vec<bool> = (0..n)
-        .map(|i| {
-            valid.get(i).copied().unwrap_or(true)
-                && acc_norm[i] >= p.acc_norm_min_mps2
-                && acc_norm[i] <= p.acc_norm_max_mps2
-                && acc_var[i] < p.acc_var_max
-                && gyr_norm_dps[i] < p.gyr_norm_max_dps
-        })
-        .collect();
-    let stances = runs(&still, c.min_stance, c.merge_gap);
-    StanceDetection {
-        acc_norm_mps2: acc_norm,
-        acc_var,
-        gyr_norm_dps,
-        still,
-        stances,
-        half_window: c.acc_var_half_window,
-        min_samples: c.min_stance,
-    }
+    out.acc_norm_mps2.clear();
+    out.acc_norm_mps2.extend(acc_mps2[..n].iter().map(|a| a.norm()));
+    out.gyr_norm_dps.clear();
+    out.gyr_norm_dps.extend(gyr_radps[..n].iter().map(|w| w.norm().to_degrees()));
+    moving_variance_into(&out.acc_norm_mps2, c.acc_var_half_window, &mut out.acc_var);
+    let (acc_norm, acc_var, gyr_norm_dps) = (&out.acc_norm_mps2, &out.acc_var, &out.gyr_norm_dps);
+    out.still.clear();
+    out.still.extend((0..n).map(|i| {
+        valid.get(i).copied().unwrap_or(true)
+            && acc_norm[i] >= p.acc_norm_min_mps2
+            && acc_norm[i] <= p.acc_norm_max_mps2
+            && acc_var[i] < p.acc_var_max
+            && gyr_norm_dps[i] < p.gyr_norm_max_dps
+    }));
+    runs_into(&out.still, c.min_stance, c.merge_gap, &mut out.stances);
+    out.half_window = c.acc_var_half_window;
+    out.min_samples = c.min_stance;
 }
 
 /// Runs of `true` at least `min_len` long; a run starting fewer than `merge_gap` samples after the
 /// previous one is marked `split_from_previous`.
 pub fn runs(still: &[bool], min_len: usize, merge_gap: usize) -> Vec<Stance> {
-    let mut out: Vec<Stance> = Vec::new();
+    let mut out = Vec::new();
+    runs_into(still, min_len, merge_gap, &mut out);
+    out
+}
+
+fn runs_into(still: &[bool], min_len: usize, merge_gap: usize, out: &mut Vec<Stance>) {
+    out.clear();
     let mut i = 0;
     let n = still.len();
     while i < n {
@@ -110,7 +125,6 @@ pub fn runs(still: &[bool], min_len: usize, merge_gap: usize) -> Vec<Stance> {
             out.push(Stance { start, end, mid: (start + end) / 2, split_from_previous: split });
         }
     }
-    out
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 mod pipeline;
-pub use pipeline::estimate;
+pub use pipeline::{estimate, estimate_into};
 
 /// Why a stride is suspicious. Flagged strides stay in the output; `flags` says why.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -123,6 +123,16 @@ pub struct StrideTrace<'a> {
 }
 
 impl Traces {
+    /// Empty every vector, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.offsets.clear();
+        self.free_acc_f_mps2.clear();
+        self.free_acc_smooth_f_mps2.clear();
+        self.vel_raw_f_mps.clear();
+        self.vel_f_mps.clear();
+        self.pos_f_m.clear();
+    }
+
     /// Stride `k`'s traces (sample `i` of the slice is recording sample `stride.start + i`).
     pub fn stride(&self, k: usize) -> Option<StrideTrace<'_>> {
         let (a, b) = (*self.offsets.get(k)?, *self.offsets.get(k + 1)?);
@@ -148,6 +158,31 @@ pub struct Estimate {
     pub traces: Traces,
     /// Sensor-to-foot rotation used.
     pub sensor_to_foot: SensorToFoot,
+    /// Reusable working buffers (not results).
+    pub scratch: Scratch,
+}
+
+/// Working buffers kept between [`estimate_into`] runs.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    hann: crate::signal::window::HannScratch,
+    durations: Vec<f64>,
+}
+
+impl Estimate {
+    /// An estimate with no strides, to be filled by [`estimate_into`].
+    pub fn empty() -> Self {
+        Estimate {
+            side: Side::Right,
+            rate_hz: 0.0,
+            time_s: Vec::new(),
+            stance: StanceDetection::default(),
+            strides: Vec::new(),
+            traces: Traces::default(),
+            sensor_to_foot: SensorToFoot::identity(),
+            scratch: Scratch::default(),
+        }
+    }
 }
 
 /// Inputs of one estimator run, borrowed.

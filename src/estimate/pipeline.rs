@@ -1,8 +1,8 @@
 //! The estimator itself. One pass over the recording, no allocation per sample beyond the traces.
 
-use super::{Estimate, EstimateInput, Stride, StrideFlag, Traces};
+use super::{Estimate, EstimateInput, Stride, StrideFlag};
 use crate::error::{Error, Result};
-use crate::signal::window::hanning;
+use crate::signal::window::hann_smooth_vectors;
 use crate::stance::{self, Stance};
 use nalgebra::{Rotation3, Vector3};
 
@@ -14,6 +14,14 @@ use nalgebra::{Rotation3, Vector3};
 /// foot-flat frame F of the stride (`R_F,L = Rz(−ψ₀)`). With `heading_reset = false`, ψ₀ of the first
 /// stride is used for every stride, so heading drift of the orientation output is not removed.
 pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
+    let mut out = Estimate::empty();
+    estimate_into(input, &mut out)?;
+    Ok(out)
+}
+
+/// As [`estimate`], reusing `out`'s buffers (no allocation once warm): what the GUI calls on every
+/// parameter change.
+pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()> {
     let EstimateInput { signals: sig, sensor_to_foot, side, params } = input;
     params.validate()?;
     let n = sig.len();
@@ -28,7 +36,8 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
     }
     let rate = sig.rate_hz;
     let counts = params.samples(rate);
-    let det = stance::detect(&sig.acc_s_mps2, &sig.gyr_s_radps, &sig.valid, rate, params);
+    let mut det = std::mem::take(&mut out.stance);
+    stance::detect_into(&sig.acc_s_mps2, &sig.gyr_s_radps, &sig.valid, rate, params, &mut det);
 
     // Foot-in-L rotation per sample is needed only inside strides; the specific force in L is
     // computed once per sample: f_L = R_LS · a_S. The foot's x axis in L at stride starts comes from
@@ -39,26 +48,22 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
         let x_l = sig.quat_ls[i] * foot_x_in_s;
         x_l.y.atan2(x_l.x)
     };
-    let f_l: Vec<Vector3<f64>> = sig.quat_ls.iter().zip(&sig.acc_s_mps2).map(|(q, a)| q * a).collect();
 
     let stances = &det.stances;
     let n_strides = stances.len().saturating_sub(1);
-    let mut strides = Vec::with_capacity(n_strides);
-    let total: usize = stances.windows(2).map(|w| w[1].mid + 1 - w[0].mid).sum();
-    let mut tr = Traces {
-        offsets: Vec::with_capacity(n_strides + 1),
-        free_acc_f_mps2: Vec::with_capacity(total),
-        free_acc_smooth_f_mps2: Vec::with_capacity(total),
-        vel_raw_f_mps: Vec::with_capacity(total),
-        vel_f_mps: Vec::with_capacity(total),
-        pos_f_m: Vec::with_capacity(total),
-    };
+    let mut strides = std::mem::take(&mut out.strides);
+    strides.clear();
+    strides.reserve(n_strides);
+    let mut tr = std::mem::take(&mut out.traces);
+    tr.clear();
     tr.offsets.push(0);
-    let win = hanning(counts.hanning_len);
+    let mut scratch = std::mem::take(&mut out.scratch);
     let g = params.trajectory.gravity_mps2;
     let dt = 1.0 / rate;
     let psi_first = stances.first().map(|s| heading_at(s.mid)).unwrap_or(0.0);
-    let durations: Vec<f64> = stances.windows(2).map(|w| sig.time_s[w[1].mid] - sig.time_s[w[0].mid]).collect();
+    let mut durations = std::mem::take(&mut scratch.durations);
+    durations.clear();
+    durations.extend(stances.windows(2).map(|w| sig.time_s[w[1].mid] - sig.time_s[w[0].mid]));
     let sgn = side.sign();
 
     for (k, w) in stances.windows(2).enumerate() {
@@ -68,8 +73,8 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
         let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
         let base = tr.free_acc_f_mps2.len();
         // Free acceleration in F.
-        for f in &f_l[a..=b] {
-            let mut af = r_fl * f;
+        for (q, acc_s) in sig.quat_ls[a..=b].iter().zip(&sig.acc_s_mps2[a..=b]) {
+            let mut af = r_fl * (q * acc_s);
             af.z -= g;
             tr.free_acc_f_mps2.push(af);
         }
@@ -95,7 +100,12 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
             tr.pos_f_m.push(p);
         }
         // Hanning-smoothed free acceleration over the stride (edge-renormalised).
-        smooth_vectors(&tr.free_acc_f_mps2[base..base + m], &win, &mut tr.free_acc_smooth_f_mps2);
+        hann_smooth_vectors(
+            &tr.free_acc_f_mps2[base..base + m],
+            counts.hanning_len,
+            &mut scratch.hann,
+            &mut tr.free_acc_smooth_f_mps2,
+        );
 
         // PDP: swing = samples between the two stances; second half; strongest deceleration along x.
         let swing_lo = s0.end.max(a) + 1;
@@ -146,8 +156,14 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
         // Neighbour-relative duration check: median of up to 2 strides either side.
         let lo = k.saturating_sub(2);
         let hi = (k + 3).min(durations.len());
-        let mut nb: Vec<f64> = (lo..hi).filter(|&j| j != k).map(|j| durations[j]).collect();
-        if !nb.is_empty() {
+        let mut nb = [0.0f64; 4];
+        let mut cnt = 0;
+        for j in (lo..hi).filter(|&j| j != k) {
+            nb[cnt] = durations[j];
+            cnt += 1;
+        }
+        if cnt > 0 {
+            let nb = &mut nb[..cnt];
             nb.sort_by(f64::total_cmp);
             let med = nb[nb.len() / 2];
             let r = params.stance.stride_duration_ratio;
@@ -182,31 +198,16 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
         });
         tr.offsets.push(tr.free_acc_f_mps2.len());
     }
-    Ok(Estimate {
-        side,
-        rate_hz: rate,
-        time_s: sig.time_s.clone(),
-        stance: det,
-        strides,
-        traces: tr,
-        sensor_to_foot: sensor_to_foot.clone(),
-    })
+    scratch.durations = durations;
+    out.side = side;
+    out.rate_hz = rate;
+    out.time_s.clear();
+    out.time_s.extend_from_slice(&sig.time_s);
+    out.stance = det;
+    out.strides = strides;
+    out.traces = tr;
+    out.scratch = scratch;
+    out.sensor_to_foot = sensor_to_foot.clone();
+    Ok(())
 }
 
-/// Weighted centred smoothing of 3-vectors, edges renormalised; appends to `out`.
-fn smooth_vectors(x: &[Vector3<f64>], w: &[f64], out: &mut Vec<Vector3<f64>>) {
-    let n = x.len();
-    let h = w.len() / 2;
-    for i in 0..n {
-        let lo = i.saturating_sub(h);
-        let hi = (i + h).min(n - 1);
-        let mut acc = Vector3::zeros();
-        let mut ws = 0.0;
-        for (j, xj) in x.iter().enumerate().take(hi + 1).skip(lo) {
-            let wj = w[j + h - i];
-            acc += xj * wj;
-            ws += wj;
-        }
-        out.push(if ws > 0.0 { acc / ws } else { x[i] });
-    }
-}

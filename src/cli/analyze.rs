@@ -1,12 +1,167 @@
-//! `fpalab analyze` (not implemented yet).
+//! `fpalab analyze`: the FPA of every stride of a session, a trial or a single IMU file.
 
-/// Not implemented yet.
+use crate::analysis::{self, TrialAnalysis};
+use crate::export;
+use crate::model::{Session, Side};
+use crate::params::{CalibrationMode, Method, Params};
+use anyhow::{bail, Context};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Estimate the FPA of every stride.
+///
+/// PATH is a session folder (holding `session.toml`), a `session.toml`, a cohort folder (sub-folders with
+/// one `session.toml` each) or a single IMU file (then give --side). Writes one row per stride to --out as
+/// tidy CSV (parameters in `#` comment lines), or prints a table and a summary.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:\n  fpalab analyze sample_sessions/P01 --trial NW\n  fpalab analyze sample_sessions --out strides.csv\n  fpalab analyze recording.csv --side left --calibration none")]
 pub struct Args {
-    /// Input path.
-    pub path: std::path::PathBuf,
+    /// Session folder, session.toml, cohort folder or IMU file.
+    pub path: PathBuf,
+    /// Only this trial (by its manifest name).
+    #[arg(long)]
+    pub trial: Option<String>,
+    /// Sensor-to-foot calibration (overrides the parameter file).
+    #[arg(long, value_parser = parse_cal)]
+    pub calibration: Option<CalibrationMode>,
+    /// FPA method (overrides the parameter file).
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<Method>,
+    /// Instrumented foot; required for a single IMU file, overrides the manifest otherwise.
+    #[arg(long, value_parser = parse_side)]
+    pub side: Option<Side>,
+    /// Parameter file (TOML, see `fpalab params`).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Write the stride table to this CSV file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite --out if it exists.
+    #[arg(long)]
+    pub force: bool,
 }
 
-pub fn run(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("`fpalab analyze` is not implemented yet")
+fn parse_cal(s: &str) -> Result<CalibrationMode, String> {
+    s.parse()
+}
+fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse()
+}
+fn parse_side(s: &str) -> Result<Side, String> {
+    s.parse()
+}
+
+/// What a PATH argument names.
+#[derive(Debug, Clone)]
+pub enum Target {
+    Sessions(Vec<Session>),
+    ImuFile(PathBuf),
+}
+
+/// Resolve a PATH argument: session folder or manifest, cohort folder, or single IMU file.
+pub fn resolve(path: &Path) -> anyhow::Result<Target> {
+    if !path.exists() {
+        bail!("{}: no such file or folder", path.display());
+    }
+    if path.is_dir() {
+        let manifest = path.join("session.toml");
+        if manifest.is_file() {
+            return Ok(Target::Sessions(vec![crate::io::manifest::load_session(&manifest)?]));
+        }
+        let cohort = crate::io::manifest::load_cohort(path)?;
+        if cohort.sessions.is_empty() {
+            bail!("{}: no session.toml here or in its sub-folders", path.display());
+        }
+        return Ok(Target::Sessions(cohort.sessions));
+    }
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return Ok(Target::Sessions(vec![crate::io::manifest::load_session(path)?]));
+    }
+    Ok(Target::ImuFile(path.to_path_buf()))
+}
+
+/// Load the parameter file (or defaults) and apply the command-line overrides.
+pub fn load_params(file: Option<&Path>, calibration: Option<CalibrationMode>, method: Option<Method>) -> anyhow::Result<Params> {
+    let mut p = match file {
+        Some(f) => Params::load(f).map_err(anyhow::Error::msg)?,
+        None => Params::default(),
+    };
+    if let Some(c) = calibration {
+        p.calibration = c;
+    }
+    if let Some(m) = method {
+        p.method = m;
+    }
+    p.validate()?;
+    Ok(p)
+}
+
+/// Analyse every selected trial of the sessions (in parallel over sessions).
+pub fn analyze_sessions(sessions: &[Session], trial: Option<&str>, side: Option<Side>, params: &Params) -> anyhow::Result<Vec<TrialAnalysis>> {
+    let bar = (sessions.len() > 1).then(|| crate::export::progress_bar(sessions.len() as u64, "analysing"));
+    let results: Vec<anyhow::Result<Vec<TrialAnalysis>>> = sessions
+        .par_iter()
+        .map(|s0| {
+            let mut s = s0.clone();
+            if let Some(side) = side {
+                s.side = side;
+            }
+            let data = analysis::load_calibration_data(&s)
+                .with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
+            let mut out = Vec::new();
+            for t in &s.trials {
+                if trial.is_some_and(|n| n != t.name) {
+                    continue;
+                }
+                out.push(
+                    analysis::analyze_trial(&s, t, &data, params)
+                        .with_context(|| format!("{} trial {}", s.participant, t.name))?,
+                );
+            }
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            Ok(out)
+        })
+        .collect();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let mut all = Vec::new();
+    for r in results {
+        all.extend(r?);
+    }
+    if let Some(n) = trial {
+        if all.is_empty() {
+            bail!("no trial named `{n}`");
+        }
+    }
+    Ok(all)
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let params = load_params(args.params.as_deref(), args.calibration, args.method)?;
+    let trials = match resolve(&args.path)? {
+        Target::Sessions(sessions) => analyze_sessions(&sessions, args.trial.as_deref(), args.side, &params)?,
+        Target::ImuFile(f) => {
+            let side = args.side.with_context(|| format!("{}: a single IMU file needs --side left|right", f.display()))?;
+            // Without calibration trials, fixture/dynamic level the sensor from its first still second.
+            vec![analysis::analyze_file(&f, side, &params)?]
+        }
+    };
+    let refs: Vec<&TrialAnalysis> = trials.iter().collect();
+    match &args.out {
+        Some(out) => {
+            let text = export::strides::strides_csv(&refs, &params);
+            export::write_file(out, text.as_bytes(), args.force)?;
+            let n: usize = trials.iter().map(|t| t.estimate.strides.len()).sum();
+            eprintln!("wrote {n} strides of {} trial(s) to {}", trials.len(), out.display());
+        }
+        None => {
+            for t in &trials {
+                println!("{}", export::strides::strides_table(t));
+            }
+        }
+    }
+    Ok(())
 }

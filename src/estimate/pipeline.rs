@@ -73,17 +73,25 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
         let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
         let base = tr.free_acc_f_mps2.len();
         // Free acceleration in F.
-        for (q, acc_s) in sig.quat_ls[a..=b].iter().zip(&sig.acc_s_mps2[a..=b]) {
+        // Increments (DOT dv) are expressed in the sensor frame at the start of their interval.
+        let q_lo = if sig.acc_from_increments { a.max(1) - 1 } else { a };
+        let qs = &sig.quat_ls[q_lo..q_lo + (b + 1 - a)];
+        for (q, acc_s) in qs.iter().zip(&sig.acc_s_mps2[a..=b]) {
             let mut af = r_fl * (q * acc_s);
             af.z -= g;
             tr.free_acc_f_mps2.push(af);
         }
         let m = b + 1 - a;
-        // Velocity from rest (trapezoidal), eq. 6.5, then linear drift removal eq. 6.6–6.7.
+        // Velocity from rest, eq. 6.5 (increments: exact strapdown sum; instantaneous specific force:
+        // trapezoidal rule), then the linear drift removal of eq. 6.6–6.7.
         let mut v = Vector3::zeros();
         tr.vel_raw_f_mps.push(v);
         for i in 1..m {
-            v += (tr.free_acc_f_mps2[base + i - 1] + tr.free_acc_f_mps2[base + i]) * (0.5 * dt);
+            if sig.acc_from_increments {
+                v += tr.free_acc_f_mps2[base + i] * dt;
+            } else {
+                v += (tr.free_acc_f_mps2[base + i - 1] + tr.free_acc_f_mps2[base + i]) * (0.5 * dt);
+            }
             tr.vel_raw_f_mps.push(v);
         }
         let v0 = tr.vel_raw_f_mps[base];
@@ -153,10 +161,10 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
         if s1.split_from_previous || s0.split_from_previous && k == 0 {
             flags.push(StrideFlag::SplitStance);
         }
-        // Neighbour-relative duration check: median of up to 2 strides either side.
-        let lo = k.saturating_sub(2);
-        let hi = (k + 3).min(durations.len());
-        let mut nb = [0.0f64; 4];
+        // Neighbour-relative duration check: median of up to 3 strides either side.
+        let lo = k.saturating_sub(3);
+        let hi = (k + 4).min(durations.len());
+        let mut nb = [0.0f64; 6];
         let mut cnt = 0;
         for j in (lo..hi).filter(|&j| j != k) {
             nb[cnt] = durations[j];
@@ -165,7 +173,7 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
         if cnt > 0 {
             let nb = &mut nb[..cnt];
             nb.sort_by(f64::total_cmp);
-            let med = nb[nb.len() / 2];
+            let med = if cnt % 2 == 1 { nb[cnt / 2] } else { 0.5 * (nb[cnt / 2 - 1] + nb[cnt / 2]) };
             let r = params.stance.stride_duration_ratio;
             if durations[k] < med / r {
                 flags.push(StrideFlag::Short);

@@ -20,6 +20,10 @@ pub struct InertialSignals {
     /// Device validity flag per sample.
     pub valid: Vec<bool>,
     pub gaps: Vec<Gap>,
+    /// `acc_s_mps2[k]` is a strapdown increment `dv_k/Δt` over `(t_{k−1}, t_k]`, expressed in the sensor
+    /// frame at `t_{k−1}` (DOT `dv`), rather than an instantaneous specific force. The trajectory method
+    /// then integrates `v_k = v_{k−1} + R_LS(t_{k−1})·dv_k − g·Δt`, exact for such increments.
+    pub acc_from_increments: bool,
 }
 
 impl InertialSignals {
@@ -57,12 +61,13 @@ pub fn from_recording(rec: &ImuRecording) -> Result<InertialSignals> {
         )));
     }
     let dt = 1.0 / rate;
-    let (acc, gyr) = match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
-        (Some(a), Some(g), _, _) => (a.clone(), g.clone()),
+    let (acc, gyr, increments) = match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
         (_, _, Some(dv), Some(dq)) => (
             dv.iter().map(|v| v / dt).collect(),
             dq.iter().map(|q| gyr_from_dq(q, dt)).collect(),
+            true,
         ),
+        (Some(a), Some(g), _, _) => (a.clone(), g.clone(), false),
         _ => {
             return Err(Error::CannotEstimate(format!(
                 "{}: needs dv/dq or Acc/Gyr (this file has {})",
@@ -88,6 +93,7 @@ pub fn from_recording(rec: &ImuRecording) -> Result<InertialSignals> {
         quat_ls: quat,
         valid: if rec.valid.len() == n { rec.valid.clone() } else { vec![true; n] },
         gaps: rec.gaps.clone(),
+        acc_from_increments: increments,
     })
 }
 

@@ -167,3 +167,31 @@ fn a_missing_file_is_a_message_not_a_panic() {
     settle(&mut h);
     h.get_by_label_contains("no such file");
 }
+
+#[test]
+fn every_view_exports_as_svg_and_png_with_params() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = demo_app(40.0);
+    app.export_dir = Some(dir.path().to_path_buf());
+    let hash = app.state.params.hash_hex();
+    let mut h = harness(app);
+    settle(&mut h);
+    for v in View::ALL {
+        h.get_by_label(v.label()).click();
+        settle(&mut h);
+        h.get_by_label("Export view").click();
+        settle(&mut h);
+        let stem = format!("demo_walking_{}", v.label().to_lowercase().replace(' ', "-"));
+        let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg")))
+            .unwrap_or_else(|e| panic!("{stem}.svg: {e}"));
+        assert!(svg.contains("<svg") && svg.contains(&hash), "{stem}: SVG with the params hash in the footer");
+        let png = std::fs::read(dir.path().join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG", "{stem}");
+        assert!(dir.path().join(format!("{stem}_params.toml")).exists());
+    }
+    // No temporary files left behind.
+    assert!(std::fs::read_dir(dir.path()).unwrap().all(|f| !f.unwrap().file_name().to_string_lossy().contains(".tmp")));
+    if std::env::var_os("FPALAB_KEEP_EXPORTS").is_some() {
+        eprintln!("exports kept in {}", dir.keep().display());
+    }
+}

@@ -9,6 +9,7 @@
 
 pub mod decimate;
 pub mod demo;
+pub mod export_fig;
 pub mod load;
 pub mod param_spec;
 pub mod params_ui;
@@ -63,11 +64,10 @@ pub struct Persisted {
     pub view3d: traj3d::View3d,
 }
 
-/// A write waiting for the user's "overwrite?" answer.
+/// Writes waiting for the user's "overwrite?" answer (all or none).
 #[derive(Debug, Clone)]
 struct PendingWrite {
-    path: PathBuf,
-    bytes: Vec<u8>,
+    files: Vec<(PathBuf, Vec<u8>)>,
     then: Option<Command>,
 }
 
@@ -248,9 +248,10 @@ impl Workbench {
 
     fn shortcuts(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
         let typing = ui.memory(|m| m.focused().is_some());
-        let (next, prev, open, save, export) = ui.input_mut(|i| {
+        let (export_view, next, prev, open, save, export) = ui.input_mut(|i| {
             let cmd = egui::Modifiers::COMMAND;
             (
+                i.consume_key(cmd | egui::Modifiers::SHIFT, egui::Key::E),
                 !typing && (i.key_pressed(egui::Key::ArrowRight) || i.key_pressed(egui::Key::N)),
                 !typing && (i.key_pressed(egui::Key::ArrowLeft) || i.key_pressed(egui::Key::P)),
                 i.consume_key(cmd, egui::Key::O),
@@ -272,6 +273,9 @@ impl Workbench {
         }
         if export {
             self.export_steps();
+        }
+        if export_view {
+            self.export_view();
         }
     }
 
@@ -336,6 +340,9 @@ impl Workbench {
                 if ui.button("Export step table CSV  (Ctrl+E)").clicked() {
                     self.export_steps();
                 }
+                if ui.button("Export view as SVG + PNG  (Ctrl+Shift+E)").clicked() {
+                    self.export_view();
+                }
             });
             ui.menu_button("View", |ui| {
                 for v in View::ALL {
@@ -351,6 +358,9 @@ impl Workbench {
             });
             if ui.button("Export step table").clicked() {
                 self.export_steps();
+            }
+            if ui.button("Export view").on_hover_text("SVG + PNG of the current view, parameters stamped").clicked() {
+                self.export_view();
             }
         });
     }
@@ -482,46 +492,58 @@ impl Workbench {
 
     /// Write `bytes` to `path`; if the file exists, ask first (a modal), never overwrite silently.
     fn write_asking(&mut self, path: PathBuf, bytes: Vec<u8>, then: Option<Command>) {
-        if path.exists() {
-            self.pending_write = Some(PendingWrite { path, bytes, then });
+        self.write_all_asking(vec![(path, bytes)], then);
+    }
+
+    /// Write several files; if any exists, ask once for all of them (nothing is written on "Cancel").
+    fn write_all_asking(&mut self, files: Vec<(PathBuf, Vec<u8>)>, then: Option<Command>) {
+        if files.iter().any(|(p, _)| p.exists()) {
+            self.pending_write = Some(PendingWrite { files, then });
             return;
         }
-        self.write_now(path, bytes, then, false);
+        self.write_now(files, then, false);
     }
 
-    fn write_now(&mut self, path: PathBuf, bytes: Vec<u8>, then: Option<Command>, overwrite: bool) {
-        match crate::export::write_file(&path, &bytes, overwrite) {
-            Ok(()) => {
-                if let Some(c) = then {
-                    self.send(c);
-                }
+    fn write_now(&mut self, files: Vec<(PathBuf, Vec<u8>)>, then: Option<Command>, overwrite: bool) {
+        for (path, bytes) in files {
+            if let Err(e) = crate::export::write_file(&path, &bytes, overwrite) {
+                self.send(Command::Notify(Message::error(e.to_string())));
+                return;
             }
-            Err(e) => self.send(Command::Notify(Message::error(e.to_string()))),
+        }
+        if let Some(c) = then {
+            self.send(c);
         }
     }
 
-    /// A write is waiting for "overwrite?" (tests answer with [`Workbench::answer_overwrite`]).
+    /// The first file a pending write would overwrite (tests answer with [`Workbench::answer_overwrite`]).
     pub fn pending_overwrite(&self) -> Option<&Path> {
-        self.pending_write.as_ref().map(|w| w.path.as_path())
+        let w = self.pending_write.as_ref()?;
+        w.files.iter().map(|(p, _)| p.as_path()).find(|p| p.exists())
     }
 
     /// Answer the pending "overwrite?" question.
     pub fn answer_overwrite(&mut self, yes: bool) {
         if let Some(w) = self.pending_write.take() {
             if yes {
-                self.write_now(w.path, w.bytes, w.then, true);
+                self.write_now(w.files, w.then, true);
             } else {
-                self.send(Command::Notify(Message::info(format!("{} not overwritten", w.path.display()))));
+                self.send(Command::Notify(Message::info("export cancelled; existing files kept")));
             }
         }
     }
 
     fn overwrite_modal_ui(&mut self, ctx: &egui::Context) {
         let Some(w) = &self.pending_write else { return };
-        let text = format!("{} exists already. Overwrite it?", w.path.display());
+        let existing: Vec<String> =
+            w.files.iter().filter(|(p, _)| p.exists()).map(|(p, _)| p.display().to_string()).collect();
         let mut answer = None;
         egui::Modal::new(egui::Id::unique("overwrite")).show(ctx, |ui| {
-            ui.label(text);
+            ui.label("These files exist already:");
+            for e in &existing {
+                ui.monospace(e);
+            }
+            ui.label("Overwrite them?");
             ui.horizontal(|ui| {
                 if ui.button("Overwrite").clicked() {
                     answer = Some(true);
@@ -566,17 +588,56 @@ impl Workbench {
         };
         let (opt, exc) = views::per_stride_reference(&self.state);
         let csv = crate::export::steps::steps_csv(&meta, &e, &opt, &exc, &self.state.params);
-        let stem = sanitize(&format!("{}_{}", meta.participant, meta.trial));
+        let stem = self.export_stem();
         let csv_path = dir.join(format!("{stem}_steps.csv"));
         let toml_path = dir.join(format!("{stem}_params.toml"));
         let done = Command::Notify(Message::info(format!("exported {}", csv_path.display())));
         let params = format!("# fpalab params_hash={}\n{}", self.state.params.hash_hex(), self.state.params.to_toml());
-        self.write_asking(toml_path, params.into_bytes(), None);
-        if self.pending_write.is_some() {
-            // Ask about one file at a time; the CSV follows after the answer only if asked again.
+        self.write_all_asking(vec![(toml_path, params.into_bytes()), (csv_path, csv.into_bytes())], Some(done));
+    }
+
+    /// File stem of exports: `participant_trial`.
+    fn export_stem(&self) -> String {
+        let d = self.state.dataset.as_ref();
+        sanitize(&format!(
+            "{}_{}",
+            d.map(|d| d.participant.as_str()).unwrap_or(""),
+            d.map(|d| d.trial.as_str()).unwrap_or("")
+        ))
+    }
+
+    /// Export the current view as SVG and PNG through the library's figure renderer, plus the parameters.
+    pub fn export_view(&mut self) {
+        let view = self.state.view;
+        let Some(fig) = export_fig::view_figure(&self.state, view, &self.view3d) else {
+            self.send(Command::Notify(Message::error(format!("nothing to export in the {} view", view.label()))));
             return;
-        }
-        self.write_asking(csv_path, csv.into_bytes(), Some(done));
+        };
+        let Some(dir) = self.export_folder() else { return };
+        let name = format!("{}_{}", self.export_stem(), sanitize(&view.label().to_lowercase().replace(' ', "-")));
+        let svg = match crate::figures::render_svg_string(&fig) {
+            Ok(s) => s,
+            Err(e) => return self.send(Command::Notify(Message::error(e.to_string()))),
+        };
+        // PNG: rendered to a temporary file next to the target, then written like the others.
+        let tmp = dir.join(format!(".{name}.{}.tmp.png", std::process::id()));
+        let png = crate::figures::render(&fig, &tmp, crate::figures::Format::Png, true)
+            .map_err(|e| e.to_string())
+            .and_then(|()| std::fs::read(&tmp).map_err(|e| e.to_string()));
+        let _ = std::fs::remove_file(&tmp);
+        let png = match png {
+            Ok(b) => b,
+            Err(e) => return self.send(Command::Notify(Message::error(format!("PNG export: {e}")))),
+        };
+        let svg_path = dir.join(format!("{name}.svg"));
+        let png_path = dir.join(format!("{name}.png"));
+        let toml_path = dir.join(format!("{name}_params.toml"));
+        let params = format!("# fpalab params_hash={}\n{}", self.state.params.hash_hex(), self.state.params.to_toml());
+        let done = Command::Notify(Message::info(format!("exported {} and .png", svg_path.display())));
+        self.write_all_asking(
+            vec![(svg_path, svg.into_bytes()), (png_path, png), (toml_path, params.into_bytes())],
+            Some(done),
+        );
     }
 }
 

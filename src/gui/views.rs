@@ -52,7 +52,8 @@ pub fn stride_at(strides: &[Stride], t: f64) -> Option<usize> {
 fn visible_x(pu: &egui_plot::PlotUi<'_>, t: &[f64]) -> (f64, f64, usize) {
     let b = pu.plot_bounds();
     let (mut x0, mut x1) = (b.min()[0], b.max()[0]);
-    if !(x0.is_finite() && x1.is_finite() && x1 > x0) {
+    // While the plot fits its bounds to the data, draw all of it (else the fit would shrink to the first guess).
+    if pu.auto_bounds().x || !(x0.is_finite() && x1.is_finite() && x1 > x0) {
         x0 = t.first().copied().unwrap_or(0.0);
         x1 = t.last().copied().unwrap_or(1.0);
     }
@@ -69,7 +70,7 @@ pub fn signals_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     let h = ((ui.available_height() - 12.0) / 3.0).max(80.0);
     ui.horizontal(|ui| {
         ui.label(format!(
-            "{} samples at {:.1} Hz · {} mid-stances · {} strides · estimator {:.2} ms",
+            "{} samples at {:.1} Hz · {} mid-stances (green) · {} strides · estimator {:.2} ms · click: select stride, drag: pan, scroll/ctrl: zoom, double-click: fit",
             t.len(),
             e.rate_hz,
             det.stances.len(),

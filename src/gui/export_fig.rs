@@ -1,0 +1,243 @@
+//! Every view as a figure spec for the library's renderer (`figures::render`, SVG and PNG, the same code
+//! the CLI uses): the same numbers the view draws, the parameter hash in the footer.
+
+use super::state::{self, AppState, View};
+use super::{decimate, stats, traj3d, views};
+use crate::figures::{Figure, HLine, Panel, Rgb, Series, VSpan};
+
+const STANCE: Rgb = Rgb(170, 220, 170);
+const SELECTED: Rgb = Rgb(230, 180, 230);
+
+fn footer(s: &AppState) -> String {
+    let what = s.dataset.as_ref().map_or(String::new(), |d| d.label.clone());
+    format!(
+        "fpalab {} · {} · calibration {} · params {}",
+        env!("CARGO_PKG_VERSION"),
+        what,
+        s.params.calibration.as_str(),
+        s.params.hash_hex()
+    )
+}
+
+fn grid(title: String, s: &AppState, columns: usize, panels: Vec<Panel>, w: u32, h: u32) -> Figure {
+    Figure { title, footer: footer(s), width_px: w, height_px: h, columns, panels }
+}
+
+/// The figure of `view` for the current state, or `None` when there is nothing to draw.
+pub fn view_figure(s: &AppState, view: View, v3d: &traj3d::View3d) -> Option<Figure> {
+    let e = s.results.estimate.clone()?;
+    let label = s.dataset.as_ref().map_or("trial".to_string(), |d| d.label.clone());
+    let mid = |st: &crate::estimate::Stride| 0.5 * (st.t_start_s + st.t_end_s);
+    let (opt, exc) = views::per_stride_reference(s);
+    match view {
+        View::Signals => {
+            let t = &e.time_s;
+            let (t0, t1) = (t.first().copied()?, t.last().copied()?);
+            let p = &s.params.stance;
+            let det = &e.stance;
+            let mut spans: Vec<VSpan> = det
+                .stances
+                .iter()
+                .enumerate()
+                .map(|(k, st)| VSpan {
+                    x0: t[st.start],
+                    x1: t[st.end],
+                    color: STANCE,
+                    label: if k == 0 { "mid-stance".into() } else { String::new() },
+                })
+                .collect();
+            if let Some(st) = state::selected_stride(s) {
+                spans.push(VSpan {
+                    x0: st.t_start_s,
+                    x1: st.t_end_s,
+                    color: SELECTED,
+                    label: "selected stride".into(),
+                });
+            }
+            let th = |y: f64, l: &str| HLine { y, color: Rgb::RED, dashed: true, label: l.into() };
+            let mk = |title: &str, ylab: &str, y: &[f64], lines: Vec<HLine>| {
+                let mut pnl = Panel::new(title, "time (s)", ylab);
+                pnl.series.push(Series::line(title, Rgb::BLUE, decimate::min_max(t, y, t0, t1, 1500)));
+                pnl.hlines = lines;
+                pnl.vspans = spans.clone();
+                pnl
+            };
+            Some(grid(
+                format!("Stance detector signals — {label}"),
+                s,
+                1,
+                vec![
+                    mk(
+                        "|a|",
+                        "|a| (m/s²)",
+                        &det.acc_norm_mps2,
+                        vec![th(p.acc_norm_min_mps2, "thresholds"), th(p.acc_norm_max_mps2, "")],
+                    ),
+                    mk(
+                        "local variance of |a|",
+                        "variance ((m/s²)²)",
+                        &det.acc_var,
+                        vec![th(p.acc_var_max, "threshold")],
+                    ),
+                    mk("|ω|", "|ω| (deg/s)", &det.gyr_norm_dps, vec![th(p.gyr_norm_max_dps, "threshold")]),
+                ],
+                1400,
+                1000,
+            ))
+        }
+        View::Steps => {
+            let clean = |k: usize| exc.get(k).is_some_and(|x| x.is_none());
+            let pick = |f: &dyn Fn(usize) -> Option<f64>, want_clean: bool| -> Vec<[f64; 2]> {
+                e.strides
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| clean(*k) == want_clean)
+                    .filter_map(|(k, st)| f(k).map(|v| [mid(st), v]))
+                    .collect()
+            };
+            let mut a = Panel::new("FPA per stride", "time (s)", "FPA (deg, toe-out +)");
+            a.series.push(Series::points("PDP", Rgb::BLUE, pick(&|k| e.strides[k].fpa_pdp_deg, true)));
+            a.series.push(Series::points("trajectory", Rgb::ORANGE, pick(&|k| e.strides[k].fpa_traj_deg, true)));
+            a.series.push(Series::points("excluded", Rgb::GREY, pick(&|k| e.strides[k].fpa_pdp_deg, false)));
+            let mut panels = vec![a];
+            if opt.iter().any(|o| o.is_some()) {
+                panels[0].series.push(Series::points("optical", Rgb::GREEN, pick(&|k| opt[k], true)));
+                let mut b = Panel::new("Difference to optical", "time (s)", "IMU − optical (deg)");
+                b.series.push(Series::points(
+                    "PDP − optical",
+                    Rgb::BLUE,
+                    pick(&|k| Some(e.strides[k].fpa_pdp_deg? - opt[k]?), true),
+                ));
+                b.series.push(Series::points(
+                    "trajectory − optical",
+                    Rgb::ORANGE,
+                    pick(&|k| Some(e.strides[k].fpa_traj_deg? - opt[k]?), true),
+                ));
+                b.hlines.push(HLine { y: 0.0, color: Rgb::BLACK, dashed: false, label: String::new() });
+                panels.push(b);
+            }
+            let n = panels.len() as u32;
+            Some(grid(format!("Per-step FPA — {label}"), s, 1, panels, 1200, 450 * n + 100))
+        }
+        View::Inspector => {
+            let k = s.selected.unwrap_or(0).min(e.strides.len().checked_sub(1)?);
+            let st = &e.strides[k];
+            let tr = e.traces.stride(k)?;
+            let dt = 1.0 / e.rate_hz;
+            let comp = |v: &[nalgebra::Vector3<f64>], c: usize| -> Vec<[f64; 2]> {
+                v.iter().enumerate().map(|(i, x)| [st.t_start_s + i as f64 * dt, x[c]]).collect()
+            };
+            let mut acc = Panel::new("Free acceleration in F (Fig. 6.5)", "time (s)", "acceleration (m/s²)");
+            acc.series.push(Series::line("a_x", Rgb::LIGHT_BLUE, comp(tr.free_acc_f_mps2, 0)));
+            acc.series.push(Series::line("a_y", Rgb(255, 190, 130), comp(tr.free_acc_f_mps2, 1)));
+            acc.series.push(Series::line("a_x smoothed", Rgb::BLUE, comp(tr.free_acc_smooth_f_mps2, 0)));
+            acc.series.push(Series::line("a_y smoothed", Rgb::ORANGE, comp(tr.free_acc_smooth_f_mps2, 1)));
+            if let Some(i) = st.pdp_sample {
+                let t = e.time_s.get(i).copied().unwrap_or(0.0);
+                acc.vspans.push(VSpan { x0: t - 0.5 * dt, x1: t + 0.5 * dt, color: Rgb::RED, label: "PDP".into() });
+            }
+            let mut vel = Panel::new("Velocity in F (Fig. 6.4)", "time (s)", "velocity (m/s)");
+            for (c, n, col) in [(0, "x", Rgb::BLUE), (1, "y", Rgb::ORANGE), (2, "z", Rgb::GREEN)] {
+                vel.series.push(Series::dashed(format!("v_{n} raw"), col, comp(tr.vel_raw_f_mps, c)));
+                vel.series.push(Series::line(format!("v_{n} corrected"), col, comp(tr.vel_f_mps, c)));
+            }
+            let sgn = e.side.sign();
+            let mut top = Panel::new("Top view in F", "x forward (m)", "toe-out (m)");
+            top.series.push(Series::line(
+                "trajectory",
+                Rgb::BLUE,
+                tr.pos_f_m.iter().map(|p| [p.x, sgn * p.y]).collect(),
+            ));
+            top.series.push(Series::dashed(
+                "walking vector",
+                Rgb::ORANGE,
+                vec![[0.0, 0.0], [st.end_pos_f_m.x, sgn * st.end_pos_f_m.y]],
+            ));
+            top.series.push(Series::dashed(
+                "foot vector",
+                Rgb::GREY,
+                vec![[0.0, 0.0], [st.stride_length_m.max(0.3) * 0.5, 0.0]],
+            ));
+            let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.2}°"));
+            top.notes = vec![
+                format!(
+                    "FPA PDP {} · trajectory {} · optical {}",
+                    f(st.fpa_pdp_deg),
+                    f(st.fpa_traj_deg),
+                    f(opt.get(k).copied().flatten())
+                ),
+                format!(
+                    "flags: {}",
+                    if st.flags.is_empty() { "none".into() } else { crate::estimate::flags_to_string(&st.flags) }
+                ),
+            ];
+            Some(grid(format!("Stride {k} — {label}"), s, 3, vec![acc, vel, top], 1800, 600))
+        }
+        View::Trajectories => {
+            let lines = traj3d::stride_polylines(&e, v3d.camera.frame, 20_000);
+            let mut top = Panel::new("Top view (x–y)", "x (m)", "y (m)");
+            let mut side = Panel::new("Side view (x–z)", "x (m)", "z (m)");
+            for (k, l) in lines.iter().enumerate() {
+                let (c, lab) = if Some(k) == s.selected {
+                    (Rgb::PURPLE, "selected stride")
+                } else {
+                    (Rgb::LIGHT_BLUE, if k == 0 { "strides" } else { "" })
+                };
+                top.series.push(Series::line(lab, c, l.iter().map(|p| [p.x, p.y]).collect()));
+                side.series.push(Series::line(lab, c, l.iter().map(|p| [p.x, p.z]).collect()));
+            }
+            // Draw the selected stride last so it is on top.
+            if let Some(k) = s.selected.filter(|&k| k < top.series.len()) {
+                let a = top.series.remove(k);
+                top.series.push(a);
+                let b = side.series.remove(k);
+                side.series.push(b);
+            }
+            let frame = match v3d.camera.frame {
+                traj3d::Frame3d::FootFlat => "foot-flat frame F",
+                traj3d::Frame3d::Chained => "chained in L",
+            };
+            Some(grid(format!("Foot trajectories, {frame} — {label}"), s, 2, vec![top, side], 1600, 700))
+        }
+        View::Drift => {
+            let bin = s.params.validation.drift_bin_s;
+            let mut pnl = Panel::new("Drift curve", "time (s)", "RMSE IMU − optical (deg)");
+            for (pdp, name, c) in [(true, "PDP", Rgb::BLUE), (false, "trajectory", Rgb::ORANGE)] {
+                let (pts, slope) = stats::drift_curve(&stats::pairs(&e, &opt, &exc, pdp), bin);
+                if pts.is_empty() {
+                    continue;
+                }
+                pnl.notes.push(format!("{name}: slope {}", slope.map_or("–".into(), |b| format!("{b:.4} °/s"))));
+                pnl.series.push(Series::line(name, c, pts));
+            }
+            if pnl.series.is_empty() {
+                return None;
+            }
+            Some(grid(format!("Drift — {label}"), s, 1, vec![pnl], 1200, 650))
+        }
+        View::Statistics => {
+            let cond = s.dataset.as_ref().map_or("natural", |d| d.condition.as_str());
+            let rows = stats::rows_for(&e, &opt, &exc, s.params.calibration, cond);
+            if rows.is_empty() {
+                return None;
+            }
+            let mut pnl = Panel::new("IMU vs optical", "stride", "FPA (deg)");
+            for (pdp, name, c) in [(true, "PDP", Rgb::BLUE), (false, "trajectory", Rgb::ORANGE)] {
+                let p = stats::pairs(&e, &opt, &exc, pdp);
+                pnl.series.push(Series::points(name, c, p.iter().map(|x| [x.1, x.0]).collect()));
+            }
+            pnl.x_label = "optical FPA (deg)".into();
+            pnl.y_label = "IMU FPA (deg)".into();
+            pnl.notes = rows
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{} {} {}: n={} mean diff {:.2}° SD {:.2}° RMSE {:.2}°",
+                        r.method, r.calibration, r.condition, r.n, r.mean_diff_deg, r.sd_diff_deg, r.rmse_deg
+                    )
+                })
+                .collect();
+            Some(grid(format!("Table 10.1 rows — {label}"), s, 1, vec![pnl], 1100, 750))
+        }
+    }
+}

@@ -1,18 +1,477 @@
-//! C3D marker trajectories.
+//! C3D marker trajectories (reading only): Intel, DEC (VAX floats) and SGI/MIPS (big-endian) processor
+//! formats, integer (scaled `i16`) and float storage, `POINT:LABELS` (+ `LABELS2`, …), `POINT:UNITS`
+//! `mm`/`cm`/`m`, and the `EVENT` group (`TIMES`, `LABELS`, `CONTEXTS`) with the header's event block as a
+//! fallback.
+//!
+//! Why not c3dio alone: on the files this project was checked with, c3dio 0.8 reports every event time
+//! as 0 (it drops `EVENT:TIMES`) and refuses one real file with `InvalidProcessorType`; it also may panic on
+//! malformed input. This reader is self-contained and bounds-checks every read; the tests compare its
+//! marker values with c3dio's on the files c3dio reads.
+//!
+//! After reading: positions in metres, lab frame; a point is missing (`None`) where its residual word is
+//! negative (the C3D "invalid" flag) or a coordinate is not finite. Frame `k` of the file (1-based C3D
+//! frame number `first_frame + k`) is at `(first_frame + k − 1) / rate` s — the same clock as QTM's
+//! `(Frame − 1)/FREQUENCY` and as `EVENT:TIMES`.
 
 use crate::error::{Error, Result};
-use crate::model::MocapRecording;
+use crate::model::{MarkerTrajectory, MocapEvent, MocapRecording, SourceInfo};
+use nalgebra::Vector3;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Format name shown to users.
 pub const FORMAT: &str = "C3D";
 
-/// Whether the bytes start like a C3D file (parameter block pointer, key byte 0x50).
+const BLOCK: usize = 512;
+
+/// Whether the bytes start like a C3D file (parameter-block pointer ≥ 2, key byte 0x50 and the
+/// parameter section's own key byte).
 pub fn looks_like_c3d(bytes: &[u8]) -> bool {
-    bytes.len() >= 512 && bytes[1] == 0x50 && bytes[0] >= 2
+    if bytes.len() < 2 * BLOCK || bytes[1] != 0x50 || bytes[0] < 2 {
+        return false;
+    }
+    let p = (bytes[0] as usize - 1) * BLOCK;
+    bytes.get(p + 1).is_some_and(|&b| b == 0x50) || bytes.get(p + 3).is_some_and(|b| (84..=86).contains(b))
 }
 
-/// Parse C3D bytes.
-pub fn parse(path: &Path, _bytes: &[u8]) -> Result<MocapRecording> {
-    Err(Error::file(path, "C3D reading is being implemented"))
+/// Read a C3D file.
+pub fn read(path: &Path) -> Result<MocapRecording> {
+    let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
+    parse(path, &bytes)
+}
+
+/// Processor formats (parameter section byte 4: 84 Intel, 85 DEC, 86 MIPS/SGI).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Processor {
+    Intel,
+    Dec,
+    Mips,
+}
+
+impl Processor {
+    fn name(self) -> &'static str {
+        match self {
+            Processor::Intel => "Intel (little-endian, IEEE floats)",
+            Processor::Dec => "DEC (little-endian, VAX floats)",
+            Processor::Mips => "SGI/MIPS (big-endian, IEEE floats)",
+        }
+    }
+}
+
+/// Bounds-checked reads in the file's byte order.
+struct Rd<'a> {
+    path: &'a Path,
+    b: &'a [u8],
+    proc: Processor,
+}
+
+impl<'a> Rd<'a> {
+    fn err(&self, at: usize, msg: impl std::fmt::Display) -> Error {
+        Error::file(self.path, format!("byte {at}: {msg}"))
+    }
+    fn bytes(&self, at: usize, n: usize) -> Result<&'a [u8]> {
+        at.checked_add(n).and_then(|end| self.b.get(at..end)).ok_or_else(|| {
+            self.err(at, format!("the file ends early (needs {n} more byte(s), the file has {})", self.b.len()))
+        })
+    }
+    fn u8(&self, at: usize) -> Result<u8> {
+        Ok(self.bytes(at, 1)?[0])
+    }
+    fn i8(&self, at: usize) -> Result<i8> {
+        Ok(self.u8(at)? as i8)
+    }
+    fn i16(&self, at: usize) -> Result<i16> {
+        let s = self.bytes(at, 2)?;
+        let a = [s[0], s[1]];
+        Ok(if self.proc == Processor::Mips { i16::from_be_bytes(a) } else { i16::from_le_bytes(a) })
+    }
+    fn u16(&self, at: usize) -> Result<u16> {
+        Ok(self.i16(at)? as u16)
+    }
+    fn f32(&self, at: usize) -> Result<f32> {
+        let s = self.bytes(at, 4)?;
+        Ok(decode_f32(self.proc, [s[0], s[1], s[2], s[3]]))
+    }
+}
+
+#[inline]
+fn decode_f32(proc: Processor, s: [u8; 4]) -> f32 {
+    match proc {
+        Processor::Intel => f32::from_le_bytes(s),
+        Processor::Mips => f32::from_be_bytes(s),
+        Processor::Dec => {
+            // VAX F-float: 16-bit words swapped relative to IEEE little-endian and an exponent bias 2 larger
+            // (value = IEEE reading / 4). Zero exponent means zero.
+            if s[1] & 0x7f == 0 && s[0] & 0x80 == 0 {
+                return 0.0;
+            }
+            f32::from_le_bytes([s[2], s[3], s[0], s[1]]) / 4.0
+        }
+    }
+}
+
+/// One parameter: type (−1 char, 1 byte, 2 int16, 4 float), dimensions, raw data.
+#[derive(Debug, Clone)]
+struct Param {
+    ty: i8,
+    dims: Vec<usize>,
+    data_at: usize,
+    len: usize,
+}
+
+type Params = BTreeMap<(String, String), Param>;
+
+fn parse_params(rd: &Rd, start: usize, n_blocks: usize) -> Result<Params> {
+    let end = (start + n_blocks.max(1) * BLOCK).min(rd.b.len());
+    let mut groups: BTreeMap<i8, String> = BTreeMap::new();
+    let mut pending: Vec<(i8, String, Param)> = Vec::new();
+    let mut p = start + 4;
+    let mut guard = 0usize;
+    while p + 2 <= end {
+        guard += 1;
+        if guard > 100_000 {
+            return Err(rd.err(p, "too many parameter entries"));
+        }
+        let nchars = rd.i8(p)?.unsigned_abs() as usize;
+        let gid = rd.i8(p + 1)?;
+        if nchars == 0 || gid == 0 {
+            break;
+        }
+        let name_bytes = rd.bytes(p + 2, nchars)?;
+        let name = String::from_utf8_lossy(name_bytes).trim().to_ascii_uppercase();
+        let off_at = p + 2 + nchars;
+        let next_off = rd.u16(off_at)? as usize;
+        if gid < 0 {
+            groups.insert(-gid, name);
+        } else {
+            let ty = rd.i8(off_at + 2)?;
+            if !matches!(ty, -1 | 1 | 2 | 4) {
+                return Err(
+                    rd.err(off_at + 2, format!("parameter {name}: unknown data type {ty} (expected -1, 1, 2 or 4)"))
+                );
+            }
+            let nd = rd.u8(off_at + 3)? as usize;
+            let mut dims = Vec::with_capacity(nd);
+            for k in 0..nd {
+                dims.push(rd.u8(off_at + 4 + k)? as usize);
+            }
+            let count: usize = dims.iter().product::<usize>().max(if nd == 0 { 1 } else { 0 });
+            let len = count * ty.unsigned_abs() as usize;
+            let data_at = off_at + 4 + nd;
+            rd.bytes(data_at, len)
+                .map_err(|_| rd.err(data_at, format!("parameter {name}: data runs past the end of the file")))?;
+            pending.push((gid, name, Param { ty, dims, data_at, len }));
+        }
+        if next_off == 0 {
+            break;
+        }
+        p = off_at + next_off;
+    }
+    let mut out = Params::new();
+    for (gid, name, param) in pending {
+        let g = groups.get(&gid).cloned().unwrap_or_else(|| format!("#{gid}"));
+        out.insert((g, name), param);
+    }
+    Ok(out)
+}
+
+fn get<'p>(params: &'p Params, g: &str, n: &str) -> Option<&'p Param> {
+    params.get(&(g.to_string(), n.to_string()))
+}
+
+fn param_f64s(rd: &Rd, p: &Param) -> Result<Vec<f64>> {
+    let w = p.ty.unsigned_abs() as usize;
+    if w == 0 {
+        return Ok(Vec::new());
+    }
+    (0..p.len / w)
+        .map(|k| {
+            let at = p.data_at + k * w;
+            Ok(match p.ty {
+                1 => rd.u8(at)? as f64,
+                2 => rd.i16(at)? as f64,
+                4 => rd.f32(at)? as f64,
+                _ => f64::NAN,
+            })
+        })
+        .collect()
+}
+
+fn param_first(rd: &Rd, params: &Params, g: &str, n: &str) -> Result<Option<f64>> {
+    match get(params, g, n) {
+        Some(p) if p.ty != -1 => Ok(param_f64s(rd, p)?.first().copied()),
+        _ => Ok(None),
+    }
+}
+
+/// A char parameter as strings: dims [len, count] (or [len] for one string).
+fn param_strings(rd: &Rd, p: &Param) -> Result<Vec<String>> {
+    if p.ty != -1 {
+        return Ok(Vec::new());
+    }
+    let raw = rd.bytes(p.data_at, p.len)?;
+    let w = p.dims.first().copied().unwrap_or(raw.len()).max(1);
+    Ok(raw
+        .chunks(w)
+        .map(|c| String::from_utf8_lossy(c).trim_matches(|ch: char| ch == '\0' || ch.is_whitespace()).to_string())
+        .collect())
+}
+
+/// Parse C3D bytes; `path` is used in messages only.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
+    if bytes.is_empty() {
+        return Err(Error::file(path, "the file is empty: expected a C3D file"));
+    }
+    if bytes.len() < 2 * BLOCK || bytes[1] != 0x50 || bytes[0] < 2 {
+        return Err(Error::file(
+            path,
+            format!(
+                "byte 0: not a C3D file (expected a 512-byte header whose second byte is 0x50 and a parameter section; \
+                 the file has {} byte(s))",
+                bytes.len()
+            ),
+        ));
+    }
+    let pstart = (bytes[0] as usize - 1) * BLOCK;
+    let probe = Rd { path, b: bytes, proc: Processor::Intel };
+    let ptype = probe.u8(pstart + 3)?;
+    let proc = match ptype {
+        84 => Processor::Intel,
+        85 => Processor::Dec,
+        86 => Processor::Mips,
+        // Some writers leave the processor byte 0: the header's rate float tells the byte order.
+        _ => {
+            let le = f32::from_le_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+            let be = f32::from_be_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+            let plausible = |r: f32| r.is_finite() && (0.1..=100_000.0).contains(&r);
+            if plausible(le) {
+                Processor::Intel
+            } else if plausible(be) {
+                Processor::Mips
+            } else {
+                return Err(Error::file(
+                    path,
+                    format!(
+                        "byte {}: unknown processor type {ptype} (expected 84 Intel, 85 DEC or 86 SGI/MIPS)",
+                        pstart + 3
+                    ),
+                ));
+            }
+        }
+    };
+    let rd = Rd { path, b: bytes, proc };
+    let n_param_blocks = rd.u8(pstart + 2)? as usize;
+    let params = parse_params(&rd, pstart, n_param_blocks)?;
+
+    // Header words (1-based word w at byte 2(w−1)).
+    let h_points = rd.u16(2)? as usize;
+    let h_analog_per_frame = rd.u16(4)? as usize;
+    let h_first = rd.u16(6)? as usize;
+    let h_last = rd.u16(8)? as usize;
+    let h_scale = rd.f32(12)? as f64;
+    let h_data_start = rd.u16(16)? as usize;
+    let h_rate = rd.f32(20)? as f64;
+
+    let n_points = match param_first(&rd, &params, "POINT", "USED")? {
+        Some(v) if v >= 0.0 => v as usize,
+        Some(v) => (v as i64 as i16 as u16) as usize,
+        None => h_points,
+    };
+    let scale = param_first(&rd, &params, "POINT", "SCALE")?.unwrap_or(h_scale);
+    let rate = param_first(&rd, &params, "POINT", "RATE")?.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(h_rate);
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(Error::file(path, format!("byte 20: the frame rate {rate} is not a positive number of Hz")));
+    }
+    let data_start = match param_first(&rd, &params, "POINT", "DATA_START")? {
+        Some(v) if v > 0.0 => v as usize,
+        Some(v) if v < 0.0 => (v as i64 as i16 as u16) as usize,
+        _ => h_data_start,
+    };
+    if data_start < 2 {
+        return Err(Error::file(path, format!("byte 16: data start block {data_start} is not after the header")));
+    }
+    let n_frames_header = if h_last >= h_first { h_last - h_first + 1 } else { 0 };
+    let n_frames = match param_first(&rd, &params, "POINT", "FRAMES")? {
+        Some(v) if v > 0.0 && (v as usize) > n_frames_header && v < 1e9 => v as usize,
+        Some(v) if v < 0.0 => (v as i64 as i16 as u16) as usize,
+        _ => n_frames_header,
+    };
+    if n_frames == 0 {
+        return Err(Error::file(path, "the file holds no frames (first frame after last frame)"));
+    }
+    let float = scale < 0.0;
+    let word = if float { 4 } else { 2 };
+    let frame_bytes = (n_points * 4 + h_analog_per_frame) * word;
+    let data_at = (data_start - 1) * BLOCK;
+    let needed = data_at.saturating_add(frame_bytes.saturating_mul(n_frames));
+    if needed > bytes.len() {
+        let have = bytes.len().saturating_sub(data_at) / frame_bytes.max(1);
+        return Err(Error::file(
+            path,
+            format!(
+                "byte {}: the file is truncated: {n_frames} frame(s) of {frame_bytes} bytes expected from byte {data_at}, \
+                 the data holds {have} complete frame(s)",
+                bytes.len()
+            ),
+        ));
+    }
+
+    // Labels: POINT:LABELS, LABELS2, … (more labels than points is common; take the first n_points).
+    let mut labels: Vec<String> = Vec::new();
+    for key in ["LABELS", "LABELS2", "LABELS3", "LABELS4"] {
+        if let Some(p) = get(&params, "POINT", key) {
+            labels.extend(param_strings(&rd, p)?);
+        }
+    }
+    let mut unnamed = 0usize;
+    let names: Vec<String> = (0..n_points)
+        .map(|k| match labels.get(k) {
+            Some(l) if !l.is_empty() => l.clone(),
+            _ => {
+                unnamed += 1;
+                format!("point{}", k + 1)
+            }
+        })
+        .collect();
+    let units =
+        get(&params, "POINT", "UNITS").map(|p| param_strings(&rd, p)).transpose()?.and_then(|v| v.into_iter().next());
+    let (to_m, units_note) = match units.as_deref().map(str::to_ascii_lowercase).as_deref() {
+        Some("mm") => (1e-3, "POINT:UNITS mm".to_string()),
+        Some("cm") => (1e-2, "POINT:UNITS cm".to_string()),
+        Some("m") => (1.0, "POINT:UNITS m".to_string()),
+        Some(other) => {
+            return Err(Error::file(path, format!("POINT:UNITS: expected mm, cm or m, found `{other}`")));
+        }
+        None => (1e-3, "no POINT:UNITS (assumed mm)".to_string()),
+    };
+
+    // Point data.
+    let sc = scale.abs();
+    let mut positions: Vec<Vec<Option<Vector3<f64>>>> = (0..n_points).map(|_| Vec::with_capacity(n_frames)).collect();
+    let mut missing = 0usize;
+    for f in 0..n_frames {
+        let base = data_at + f * frame_bytes;
+        let fb = &bytes[base..base + n_points * 4 * word];
+        for (k, pos) in positions.iter_mut().enumerate() {
+            let q = &fb[k * 4 * word..(k + 1) * 4 * word];
+            let (xyz, residual_negative) = if float {
+                let v = |i: usize| decode_f32(proc, [q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]]) as f64;
+                ([v(0), v(1), v(2)], v(3) < 0.0)
+            } else {
+                let v = |i: usize| {
+                    let a = [q[2 * i], q[2 * i + 1]];
+                    (if proc == Processor::Mips { i16::from_be_bytes(a) } else { i16::from_le_bytes(a) }) as f64
+                };
+                ([v(0) * sc, v(1) * sc, v(2) * sc], v(3) < 0.0)
+            };
+            if residual_negative || xyz.iter().any(|c| !c.is_finite()) {
+                missing += 1;
+                pos.push(None);
+            } else {
+                pos.push(Some(Vector3::new(xyz[0], xyz[1], xyz[2]) * to_m));
+            }
+        }
+    }
+
+    let first_frame = match param_first(&rd, &params, "TRIAL", "ACTUAL_START_FIELD")? {
+        Some(v) if v >= 1.0 && h_first <= 1 => v as usize,
+        _ => h_first.max(1),
+    };
+    let events = read_events(&rd, &params, rate)?;
+
+    let mut rec = MocapRecording {
+        source: SourceInfo {
+            path: path.to_path_buf(),
+            format: FORMAT.into(),
+            dialect: vec![
+                format!("processor {}", proc.name()),
+                if float { "float storage".into() } else { format!("integer storage (scale {sc})") },
+                units_note,
+            ],
+        },
+        rate_hz: rate,
+        time_s: (0..n_frames).map(|k| (first_frame + k - 1) as f64 / rate).collect(),
+        markers: names
+            .into_iter()
+            .zip(positions)
+            .map(|(name, positions_m)| MarkerTrajectory { name, positions_m })
+            .collect(),
+        events,
+        metadata: BTreeMap::new(),
+    };
+    if labels.len() > n_points {
+        rec.source.dialect.push(format!("POINT:LABELS has {} labels for {n_points} points", labels.len()));
+    }
+    if unnamed > 0 {
+        rec.source.dialect.push(format!("{unnamed} point(s) without a label"));
+    }
+    rec.metadata.insert("first_frame".into(), first_frame.to_string());
+    rec.metadata.insert("missing_points".into(), missing.to_string());
+    rec.metadata.insert("analog_values_per_frame".into(), h_analog_per_frame.to_string());
+    if let Some(m) = get(&params, "MANUFACTURER", "SOFTWARE").map(|p| param_strings(&rd, p)).transpose()? {
+        if let Some(s) = m.into_iter().find(|s| !s.is_empty()) {
+            rec.metadata.insert("MANUFACTURER:SOFTWARE".into(), s);
+        }
+    }
+    Ok(rec)
+}
+
+/// Events from the EVENT group (`TIMES` as [minutes, seconds] pairs, `LABELS`, `CONTEXTS`); if the group is
+/// absent, from the header's event block (words 150–234).
+fn read_events(rd: &Rd, params: &Params, rate: f64) -> Result<Vec<MocapEvent>> {
+    let mut out = Vec::new();
+    if let Some(tp) = get(params, "EVENT", "TIMES") {
+        let times = param_f64s(rd, tp)?;
+        let labels = get(params, "EVENT", "LABELS").map(|p| param_strings(rd, p)).transpose()?.unwrap_or_default();
+        let contexts = get(params, "EVENT", "CONTEXTS").map(|p| param_strings(rd, p)).transpose()?.unwrap_or_default();
+        let used = match param_first(rd, params, "EVENT", "USED")? {
+            Some(v) if v >= 0.0 => v as usize,
+            _ => times.len() / 2,
+        };
+        for k in 0..used.min(times.len() / 2) {
+            let t = times[2 * k] * 60.0 + times[2 * k + 1];
+            if !t.is_finite() {
+                continue;
+            }
+            let label = labels.get(k).cloned().unwrap_or_else(|| format!("event{}", k + 1));
+            let label = match contexts.get(k) {
+                Some(c) if !c.is_empty() => format!("{c} {label}"),
+                _ => label,
+            };
+            out.push(MocapEvent { label, time_s: t, frame: Some((t * rate).round() as i64 + 1) });
+        }
+        return Ok(out);
+    }
+    // Header event block: word 151 key 12345, word 152 count, words 153.. times (f32 × 18), 199.. labels (4 chars × 18).
+    if rd.i16(2 * 149)? == 12345 {
+        let n = (rd.i16(2 * 150)?.max(0) as usize).min(18);
+        for k in 0..n {
+            let t = rd.f32(2 * 152 + 4 * k)? as f64;
+            let l = String::from_utf8_lossy(rd.bytes(2 * 198 + 4 * k, 4)?)
+                .trim_matches(|c: char| c == '\0' || c.is_whitespace())
+                .to_string();
+            if t.is_finite() {
+                out.push(MocapEvent {
+                    label: if l.is_empty() { format!("event{}", k + 1) } else { l },
+                    time_s: t,
+                    frame: Some((t * rate).round() as i64 + 1),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dec_floats() {
+        // 1.0 in VAX F: exponent 129, fraction 0 → bytes (LE words) 0x80 0x40 0x00 0x00.
+        assert_eq!(decode_f32(Processor::Dec, [0x80, 0x40, 0, 0]), 1.0);
+        assert_eq!(decode_f32(Processor::Dec, [0x80, 0xC0, 0, 0]), -1.0);
+        assert_eq!(decode_f32(Processor::Dec, [0, 0, 0, 0]), 0.0);
+        assert_eq!(decode_f32(Processor::Mips, 2.5f32.to_be_bytes()), 2.5);
+    }
 }

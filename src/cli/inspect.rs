@@ -1,12 +1,240 @@
-//! `fpalab inspect` (not implemented yet).
+//! `fpalab inspect`: print what was read from a file, a session or a cohort.
 
-/// Not implemented yet.
+use crate::io::{self, qtm, Loaded};
+use crate::model::{Cohort, ImuRecording, MocapRecording, Session};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Print what fpalab reads from a file: the format and dialect detected, the columns, the sample rate
+/// (from the timestamps, and as the header states it), duration, lost-packet gaps, invalid samples, the
+/// markers and events of a mocap file, and which analyses the data supports.
+///
+/// PATH is an IMU file (Movella DOT CSV, Xsens MT Manager .txt), a mocap file (Qualisys TSV, C3D), a
+/// `session.toml`, a session folder or a cohort folder (lists sessions and trials and checks that every
+/// named file exists). Nothing is written.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:\n  fpalab inspect recording.csv\n  fpalab inspect walk.tsv\n  \
+fpalab inspect sample_sessions/P01\n  fpalab inspect export_without_header.tsv --marker-names HEE,FM1,FM5 --rate-hz 100")]
 pub struct Args {
-    /// Input or output path.
-    pub path: std::path::PathBuf,
+    /// IMU file, mocap file, session.toml, session folder or cohort folder.
+    pub path: PathBuf,
+    /// Marker names for a Qualisys TSV exported without its header, comma-separated in column order.
+    #[arg(long, value_delimiter = ',')]
+    pub marker_names: Option<Vec<String>>,
+    /// Frame rate (Hz) for a Qualisys TSV that does not state it.
+    #[arg(long)]
+    pub rate_hz: Option<f64>,
+    /// How many gaps / events to list (the rest are counted).
+    #[arg(long, default_value_t = 10)]
+    pub max_list: usize,
 }
 
-pub fn run(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("`fpalab inspect` is not implemented yet")
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    print!("{}", report(args)?);
+    Ok(())
+}
+
+/// The text `fpalab inspect` prints.
+pub fn report(args: &Args) -> crate::Result<String> {
+    let path = &args.path;
+    if path.is_dir() || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return Ok(match io::load_path(path)? {
+            Loaded::Session(s) => describe_session(&s),
+            Loaded::Cohort(c) => describe_cohort(&c),
+            Loaded::ImuFile(r) => describe_imu(&r, args.max_list),
+        });
+    }
+    if !path.exists() {
+        return Err(crate::Error::file(path, "does not exist"));
+    }
+    let bytes = std::fs::read(path).map_err(|e| crate::Error::file(path, format!("cannot read the file: {e}")))?;
+    if io::c3d::looks_like_c3d(&bytes) {
+        return Ok(describe_mocap(&io::c3d::parse(path, &bytes)?, args.max_list));
+    }
+    if args.marker_names.is_some() || args.rate_hz.is_some() {
+        let opts = qtm::QtmOptions { marker_names: args.marker_names.clone(), rate_hz: args.rate_hz };
+        return Ok(describe_mocap(&qtm::parse(path, &bytes, &opts)?, args.max_list));
+    }
+    if io::detect_imu_format(&bytes).is_some() {
+        return Ok(describe_imu(&io::parse_imu(path, &bytes)?, args.max_list));
+    }
+    if io::detect_mocap_format(&bytes).is_some() {
+        return Ok(describe_mocap(&io::parse_mocap(path, &bytes)?, args.max_list));
+    }
+    // Let the IMU reader explain (empty file, no header row, …).
+    io::parse_imu(path, &bytes).map(|r| describe_imu(&r, args.max_list))
+}
+
+fn present<T>(v: &Option<Vec<T>>) -> bool {
+    v.as_ref().is_some_and(|x| !x.is_empty())
+}
+
+/// Human-readable summary of an IMU recording.
+pub fn describe_imu(r: &ImuRecording, max_list: usize) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "file:       {}", r.source.path.display());
+    let _ = writeln!(s, "format:     {}", r.source.format);
+    let _ = writeln!(s, "dialect:    {}", r.source.dialect.join("; "));
+    if let Some(c) = r.metadata.get("columns") {
+        let _ = writeln!(s, "columns:    {c}");
+    }
+    if let Some(c) = r.metadata.get("ignored_columns") {
+        let _ = writeln!(s, "not used:   {c}");
+    }
+    if let Some(c) = r.metadata.get("empty_columns") {
+        let _ = writeln!(s, "empty:      {c}");
+    }
+    let stated =
+        r.stated_rate_hz.map(|v| format!(" (header states {v} Hz)")).unwrap_or_else(|| " (no stated rate)".into());
+    let _ = writeln!(s, "rate:       {:.3} Hz from the timestamps{stated}", r.sample_rate_hz);
+    if let Some(t) = r.metadata.get("time_source") {
+        let _ = writeln!(s, "time from:  {t}");
+    }
+    let _ = writeln!(s, "samples:    {}", r.len());
+    let _ = writeln!(s, "duration:   {:.3} s", r.duration_s());
+    let lost: u64 = r.gaps.iter().map(|g| g.missing_samples).sum();
+    let _ = writeln!(s, "gaps:       {} ({} lost sample(s))", r.gaps.len(), lost);
+    for g in r.gaps.iter().take(max_list) {
+        let _ = writeln!(
+            s,
+            "            after sample {} at {:.3} s: {} missing, resumes at {:.3} s",
+            g.before_index, g.t_before_s, g.missing_samples, g.t_after_s
+        );
+    }
+    if r.gaps.len() > max_list {
+        let _ = writeln!(s, "            … and {} more", r.gaps.len() - max_list);
+    }
+    let invalid = r.valid.iter().filter(|v| !**v).count();
+    let _ = writeln!(s, "invalid:    {invalid} sample(s)");
+    let mut signals = Vec::new();
+    for (ok, name) in [
+        (present(&r.quat_ls), "orientation q_LS"),
+        (present(&r.dq), "dq"),
+        (present(&r.dv_mps), "dv (m/s)"),
+        (present(&r.acc_s_mps2), "acc (m/s²)"),
+        (present(&r.gyr_s_radps), "gyr (rad/s)"),
+        (present(&r.mag_s), "mag (a.u.)"),
+        (present(&r.euler_deg), "Euler (deg)"),
+        (present(&r.free_acc_l_mps2), "free acc (m/s², L)"),
+        (present(&r.packet_counter), "packet counter"),
+    ] {
+        if ok {
+            signals.push(name);
+        }
+    }
+    let _ = writeln!(s, "signals:    {}", signals.join(", "));
+    let _ = writeln!(s, "supports:   {}", r.capabilities().join("; "));
+    for (k, v) in &r.metadata {
+        if matches!(k.as_str(), "columns" | "ignored_columns" | "empty_columns" | "time_source") {
+            continue;
+        }
+        let _ = writeln!(s, "  {k}: {v}");
+    }
+    s
+}
+
+/// Human-readable summary of a mocap recording.
+pub fn describe_mocap(r: &MocapRecording, max_list: usize) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "file:       {}", r.source.path.display());
+    let _ = writeln!(s, "format:     {}", r.source.format);
+    let _ = writeln!(s, "dialect:    {}", r.source.dialect.join("; "));
+    let _ = writeln!(s, "rate:       {} Hz", r.rate_hz);
+    let _ = writeln!(s, "frames:     {}", r.len());
+    let t0 = r.time_s.first().copied().unwrap_or(0.0);
+    let _ = writeln!(s, "time:       {:.3} .. {:.3} s ({:.3} s)", t0, r.duration_s(), r.duration_s() - t0);
+    let _ = writeln!(s, "markers:    {} (name: frames seen)", r.markers.len());
+    for m in &r.markers {
+        let seen = m.positions_m.iter().filter(|p| p.is_some()).count();
+        let pct = if m.positions_m.is_empty() { 0.0 } else { 100.0 * seen as f64 / m.positions_m.len() as f64 };
+        let _ = writeln!(s, "            {}: {seen}/{} ({pct:.1} %)", m.name, m.positions_m.len());
+    }
+    let _ = writeln!(s, "events:     {}", r.events.len());
+    for e in r.events.iter().take(max_list) {
+        let frame = e.frame.map(|f| format!(" (frame {f})")).unwrap_or_default();
+        let _ = writeln!(s, "            {} at {:.4} s{frame}", e.label, e.time_s);
+    }
+    if r.events.len() > max_list {
+        let _ = writeln!(s, "            … and {} more", r.events.len() - max_list);
+    }
+    let _ =
+        writeln!(s, "supports:   marker FPA reference (heel and metatarsal/toe markers needed), optical calibration");
+    for (k, v) in &r.metadata {
+        let _ = writeln!(s, "  {k}: {v}");
+    }
+    s
+}
+
+fn show_path(root: &Path, p: &Path) -> String {
+    p.strip_prefix(root).unwrap_or(p).display().to_string()
+}
+
+/// Human-readable summary of a session.
+pub fn describe_session(se: &Session) -> String {
+    let mut s = String::new();
+    let root = se.root();
+    let _ = writeln!(s, "session:    {}", se.manifest_path.display());
+    let _ = writeln!(s, "participant {} , side {}", se.participant, se.side.as_str());
+    let c = &se.calibration;
+    let opt = |p: &Option<PathBuf>| p.as_ref().map(|p| show_path(&root, p)).unwrap_or_else(|| "—".into());
+    let _ = writeln!(
+        s,
+        "calibration static_imu {}, static_mocap {}, dynamic_imu {}, fixture yaw offset {} deg",
+        opt(&c.static_imu),
+        opt(&c.static_mocap),
+        opt(&c.dynamic_imu),
+        c.fixture_yaw_offset_deg
+    );
+    let m = &se.markers;
+    let o = |x: &Option<String>| x.clone().unwrap_or_else(|| "—".into());
+    let _ = writeln!(
+        s,
+        "markers    heel {}, FM1 {}, FM5 {}, FM2 {}, between {}, toe {}, sensor cluster {}",
+        if m.heel.is_empty() { "—" } else { &m.heel },
+        o(&m.first_metatarsal),
+        o(&m.fifth_metatarsal),
+        o(&m.second_metatarsal),
+        o(&m.between_metatarsals),
+        o(&m.toe),
+        m.sensor_cluster.len()
+    );
+    let _ = writeln!(
+        s,
+        "lab        walkway {} .. {} m along {}",
+        se.lab.walkway_min_m,
+        se.lab.walkway_max_m,
+        if se.lab.walkway_axis == 0 { "x" } else { "y" }
+    );
+    let _ = writeln!(s, "trials:     {}", se.trials.len());
+    for t in &se.trials {
+        let sync = t.sync_offset_s.map(|v| format!(", sync offset {v} s")).unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "  {:<12} {:<8} imu {}  mocap {}{sync}",
+            t.name,
+            t.condition.as_str(),
+            show_path(&root, &t.imu),
+            t.mocap.as_ref().map(|p| show_path(&root, p)).unwrap_or_else(|| "—".into())
+        );
+    }
+    s
+}
+
+/// Human-readable summary of a cohort.
+pub fn describe_cohort(c: &Cohort) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "cohort:     {} ({} session(s))", c.root.display(), c.sessions.len());
+    for se in &c.sessions {
+        let names: Vec<&str> = se.trials.iter().map(|t| t.name.as_str()).collect();
+        let _ = writeln!(
+            s,
+            "  {:<8} side {:<5} {} trial(s): {}  ({})",
+            se.participant,
+            se.side.as_str(),
+            se.trials.len(),
+            names.join(", "),
+            show_path(&c.root, &se.manifest_path)
+        );
+    }
+    s
 }

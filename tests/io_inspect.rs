@@ -1,0 +1,84 @@
+//! `fpalab inspect` on every real file, a session and a cohort.
+
+use fpalab::cli::inspect::{report, Args};
+use std::path::{Path, PathBuf};
+
+fn args(p: PathBuf) -> Args {
+    Args { path: p, marker_names: None, rate_hz: None, max_list: 10 }
+}
+
+fn data(sub: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(sub)
+}
+
+#[test]
+fn every_real_file_is_described() {
+    for (dir, ext) in [("dot", ["csv", "txt"]), ("qtm", ["tsv", "txt"]), ("c3d", ["c3d", "c3d"])] {
+        for e in std::fs::read_dir(data(dir)).unwrap() {
+            let p = e.unwrap().path();
+            let x = p.extension().and_then(|x| x.to_str()).unwrap_or("");
+            if !ext.contains(&x) || p.file_name().unwrap().to_str().unwrap().starts_with("LICENSE") {
+                continue;
+            }
+            let r = report(&args(p.clone()));
+            if p.to_str().unwrap().contains("no_tsv_options") {
+                assert!(r.unwrap_err().to_string().contains("--marker-names"));
+                continue;
+            }
+            let r = r.unwrap_or_else(|e| panic!("{e}"));
+            assert!(r.contains("format:") && r.contains("rate:") && r.contains("supports:"), "{r}");
+        }
+    }
+    let r = report(&args(data("dot/allwillcome_LTibia_20210820_202113_811_realtime_extquat.csv"))).unwrap();
+    assert!(r.contains("Movella DOT CSV") && r.contains("samples:    381") && r.contains("header states 60 Hz"), "{r}");
+    assert!(r.contains("columns:    PacketCounter, SampleTimeFine, Quat_W"), "{r}");
+    assert!(r.contains("cannot estimate FPA"), "{r}");
+    let r = report(&args(data("qtm/mopipe_sample_dance_with_header_and_events.tsv"))).unwrap();
+    assert!(r.contains("markers:    31") && r.contains("events:     3") && r.contains("playback_start"), "{r}");
+    let r = report(&args(data("c3d/Qualisys_ezc3d.c3d"))).unwrap();
+    assert!(r.contains("frames:     340") && r.contains("L_FM1: 340/340"), "{r}");
+}
+
+#[test]
+fn headerless_tsv_with_names_and_rate() {
+    let names: Vec<String> = (1..=31).map(|k| format!("M{k}")).collect();
+    let a = Args {
+        path: data("qtm/mopipe_sample_dance_no_tsv_options.tsv"),
+        marker_names: Some(names),
+        rate_hz: Some(300.0),
+        max_list: 10,
+    };
+    let r = report(&a).unwrap();
+    assert!(r.contains("frames:     30") && r.contains("M31: 30/30"), "{r}");
+}
+
+#[test]
+fn session_and_cohort_list_trials() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = tmp.path().join("P01");
+    std::fs::create_dir_all(&s).unwrap();
+    std::fs::write(s.join("nw.csv"), b"x").unwrap();
+    std::fs::write(s.join("ti.csv"), b"x").unwrap();
+    std::fs::write(
+        s.join("session.toml"),
+        "participant = \"P01\"\nside = \"left\"\n[[trial]]\nname = \"NW\"\nimu = \"nw.csv\"\n[[trial]]\nname = \"TI\"\ncondition = \"toe-in\"\nimu = \"ti.csv\"\nsync_offset_s = 0.5\n",
+    )
+    .unwrap();
+    let r = report(&args(s.clone())).unwrap();
+    assert!(r.contains("participant P01") && r.contains("side left") && r.contains("trials:     2"), "{r}");
+    assert!(r.contains("TI") && r.contains("toe-in") && r.contains("sync offset 0.5 s"), "{r}");
+    let r = report(&args(tmp.path().to_path_buf())).unwrap();
+    assert!(r.contains("1 session(s)") && r.contains("NW, TI"), "{r}");
+}
+
+#[test]
+fn binary_help_and_exit_code() {
+    let exe = env!("CARGO_BIN_EXE_fpalab");
+    let out = std::process::Command::new(exe).args(["inspect", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(help.contains("--marker-names") && help.contains("session.toml") && help.contains("Examples"), "{help}");
+    let out = std::process::Command::new(exe).args(["inspect", "/nonexistent/file.csv"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/file.csv"));
+}

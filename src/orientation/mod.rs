@@ -195,6 +195,7 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
         quat_ls: quat,
         valid,
         gaps: work.gaps.clone(),
+        acc_from_increments: false,
     };
     Ok(RawSignals {
         signals,

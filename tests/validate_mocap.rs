@@ -316,6 +316,7 @@ fn sync_offset_recovered_within_one_imu_sample() {
             valid: vec![true; ni],
             gaps: Vec::new(),
             time_s,
+            acc_from_increments: false,
         };
         let r = sync::synchronise(&sig, &track, &params, None).unwrap();
         assert!((r.offset_s - offset).abs() < 1.0 / 60.0, "offset {offset}: found {}", r.offset_s);

@@ -318,7 +318,7 @@ fn sync_offset_recovered_within_one_imu_sample() {
             time_s,
             acc_from_increments: false,
         };
-        let r = sync::synchronise(&sig, &track, &params, None).unwrap();
+        let r = sync::synchronise(&sig, &track, &params, None, 0.0).unwrap();
         assert!((r.offset_s - offset).abs() < 1.0 / 60.0, "offset {offset}: found {}", r.offset_s);
         assert!(
             (r.offset_s - offset).abs() < 0.003,
@@ -326,7 +326,7 @@ fn sync_offset_recovered_within_one_imu_sample() {
             r.offset_s
         );
         // manual override wins
-        let m = sync::synchronise(&sig, &track, &params, Some(0.5)).unwrap();
+        let m = sync::synchronise(&sig, &track, &params, Some(0.5), 0.0).unwrap();
         assert_eq!(m.offset_s, 0.5);
     }
 }

@@ -79,6 +79,7 @@ pub struct TrialReport {
 pub struct RepresentativeStride {
     pub participant: String,
     pub trial: String,
+    pub condition: String,
     pub calibration: String,
     pub stride: usize,
     /// s from the stride start.
@@ -279,7 +280,7 @@ fn validate_trial(
                     let stances = mocap::mocap_stances(&track, params);
                     report.n_mocap_stances = stances.len();
                     let turning = mocap::turning_frames(&track, params);
-                    match sync::synchronise(&sig, &track, params, trial.sync_offset_s) {
+                    match sync::synchronise(&sig, &track, params, trial.sync_offset_s, sync::imu_time_shift_s(&rec)) {
                         Err(e) => {
                             report.sync_error = Some(e);
                             matches = strides
@@ -372,8 +373,12 @@ fn validate_trial(
                 flags: estimate::flags_to_string(&s.flags),
             });
         }
-        if out.representative.is_none() && trial.condition == crate::model::Condition::Natural {
-            out.representative = representative(session, trial, *mode, est, &matches);
+        // Prefer a natural-walking stride; any straight stride will do when there is none.
+        let have_natural = out.representative.as_ref().is_some_and(|r| r.condition == "natural");
+        if !have_natural && (out.representative.is_none() || trial.condition == crate::model::Condition::Natural) {
+            if let Some(r) = representative(&session.participant, trial, *mode, est, &matches) {
+                out.representative = Some(r);
+            }
         }
     }
     out.trials.push(report);
@@ -381,7 +386,7 @@ fn validate_trial(
 }
 
 fn representative(
-    session: &Session,
+    participant: &str,
     trial: &TrialSpec,
     mode: CalibrationMode,
     est: &Estimate,
@@ -390,12 +395,25 @@ fn representative(
     let k = est.strides.iter().enumerate().position(|(k, s)| {
         s.is_clean() && s.fpa_pdp_deg.is_some() && matches.get(k).is_some_and(|m| m.excluded.is_empty())
     })?;
-    let s = &est.strides[k];
+    stride_traces(participant, &trial.name, trial.condition.as_str(), mode, est, k)
+}
+
+/// The traces of stride `k` of an estimate, for Figs. 6.4 and 6.5.
+pub fn stride_traces(
+    participant: &str,
+    trial: &str,
+    condition: &str,
+    mode: CalibrationMode,
+    est: &Estimate,
+    k: usize,
+) -> Option<RepresentativeStride> {
+    let s = est.strides.get(k)?;
     let tr = est.traces.stride(k)?;
     let arr = |v: &[nalgebra::Vector3<f64>]| v.iter().map(|x| [x.x, x.y, x.z]).collect::<Vec<_>>();
     Some(RepresentativeStride {
-        participant: session.participant.clone(),
-        trial: trial.name.clone(),
+        participant: participant.to_string(),
+        trial: trial.to_string(),
+        condition: condition.to_string(),
         calibration: mode.as_str().to_string(),
         stride: s.index,
         time_s: (0..tr.vel_f_mps.len()).map(|i| i as f64 / est.rate_hz).collect(),

@@ -199,10 +199,14 @@ pub fn stats_text(v: &Validation) -> String {
     for r in &v.summary {
         let _ = writeln!(
             s,
-            "  {} calibration, {} method, {} walking ({} trials, {} strides): mean difference {:.2} ± {:.2}°, MAE {:.2} ± {:.2}°, RMSE {:.2} ± {:.2}°; paired t-test over strides {}, t-test of trial means {}; R² = {}; Bland–Altman bias {:.2}°, 95% limits of agreement {} to {}°.",
+            "  {} calibration, {} method, {} ({} trials, {} strides): mean difference {:.2} ± {:.2}°, MAE {:.2} ± {:.2}°, RMSE {:.2} ± {:.2}°; paired t-test over strides {}, t-test of trial means {}; R² = {}; Bland–Altman bias {:.2}°, 95% limits of agreement {} to {}°.",
             r.calibration,
             r.method,
-            r.condition,
+            match r.condition.as_str() {
+                "walking" => "natural, toe-in and toe-out walking pooled".to_string(),
+                "mixed" => "10-minute mixed trial".to_string(),
+                c => format!("{c} walking"),
+            },
             r.n_trials,
             r.n_steps,
             r.mean_diff_deg,

@@ -129,11 +129,17 @@ fn pearson(a: &[f64], b: &[f64]) -> Option<f64> {
 }
 
 /// Synchronise one trial. `manual` (the manifest's `sync_offset_s`) wins when given.
+///
+/// `imu_time_shift_s` is added to the IMU sample times before the peaks are compared: accelerations
+/// derived from velocity increments (`a = dv/dt`, DOT custom mode 4) are the mean over the interval
+/// *ending* at the sample, i.e. centred half a sample earlier, so pass `−0.5/rate` for those and 0 for
+/// files with instantaneous `Acc` columns (see [`imu_time_shift_s`]).
 pub fn synchronise(
     sig: &InertialSignals,
     track: &FootTrack,
     params: &Params,
     manual: Option<f64>,
+    imu_time_shift_s: f64,
 ) -> Result<SyncResult, String> {
     if let Some(off) = manual {
         return Ok(SyncResult {
@@ -149,7 +155,8 @@ pub fn synchronise(
     let imu = imu_acc_norm(sig, params);
     let imu_opt: Vec<Option<f64>> = imu.iter().map(|x| Some(*x)).collect();
     let moc = mocap::acceleration_norm_mps2(&track.centre_m(), track.rate_hz);
-    let ti = first_peak_s(&sig.time_s, &imu_opt, v.sync_threshold_mps2, v.sync_search_s, sig.rate_hz).ok_or_else(|| {
+    let imu_t: Vec<f64> = sig.time_s.iter().map(|t| t + imu_time_shift_s).collect();
+    let ti = first_peak_s(&imu_t, &imu_opt, v.sync_threshold_mps2, v.sync_search_s, sig.rate_hz).ok_or_else(|| {
         format!(
             "no IMU acceleration peak above {} m/s² in the first {} s (no foot lift to synchronise on; set sync_offset_s)",
             v.sync_threshold_mps2, v.sync_search_s
@@ -173,7 +180,7 @@ pub fn synchronise(
     if v.sync_xcorr_window_s > 0.0 {
         let lo = ti - 0.25 * v.sync_xcorr_window_s;
         let hi = ti + 0.75 * v.sync_xcorr_window_s;
-        let idx: Vec<usize> = (0..sig.len()).filter(|&k| sig.time_s[k] >= lo && sig.time_s[k] <= hi).collect();
+        let idx: Vec<usize> = (0..sig.len()).filter(|&k| imu_t[k] >= lo && imu_t[k] <= hi).collect();
         let mut best: Option<(f64, f64)> = None;
         let steps = 600; // ±0.15 s in 0.5 ms steps
         for s in 0..=steps {
@@ -181,7 +188,7 @@ pub fn synchronise(
             let mut a = Vec::with_capacity(idx.len());
             let mut b = Vec::with_capacity(idx.len());
             for &k in &idx {
-                if let Some(m) = interp(&moc, track.rate_hz, sig.time_s[k] + lag) {
+                if let Some(m) = interp(&moc, track.rate_hz, imu_t[k] + lag) {
                     a.push(imu[k]);
                     b.push(m);
                 }
@@ -202,6 +209,16 @@ pub fn synchronise(
         }
     }
     Ok(out)
+}
+
+/// The time shift [`synchronise`] needs for a recording: `−0.5/rate` when the accelerations come from
+/// velocity increments (no `Acc` columns but `dv`), else 0.
+pub fn imu_time_shift_s(rec: &crate::model::ImuRecording) -> f64 {
+    if rec.acc_s_mps2.is_none() && rec.dv_mps.is_some() && rec.sample_rate_hz > 0.0 {
+        -0.5 / rec.sample_rate_hz
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]

@@ -85,7 +85,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let loaded = io::load_path(&args.path).with_context(|| format!("loading {}", args.path.display()))?;
     let fig: Figure = match loaded {
         Loaded::ImuFile(rec) => {
-            anyhow::ensure!(stride_fig, "{}: only the stride figures can be made from a single IMU file", args.path.display());
+            anyhow::ensure!(
+                stride_fig,
+                "{}: only the stride figures can be made from a single IMU file",
+                args.path.display()
+            );
             let mut p = params.clone();
             p.calibration = args.calibration.unwrap_or(CalibrationMode::None);
             let sig = crate::signal::inertial::from_recording(&rec)?;
@@ -108,7 +112,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     let outs: Vec<(PathBuf, Format)> = match &args.out {
         Some(p) => {
-            let f = Format::from_path(p).with_context(|| format!("{}: the output must end in .svg or .png", p.display()))?;
+            let f = Format::from_path(p)
+                .with_context(|| format!("{}: the output must end in .svg or .png", p.display()))?;
             vec![(p.clone(), f)]
         }
         None => [Format::Svg, Format::Png]
@@ -146,8 +151,15 @@ fn build(args: &Args, cohort: &Cohort, params: &Params, stride_fig: bool) -> any
         let data = analysis::load_calibration_data(session)?;
         let a = analysis::analyze_trial(session, trial, &data, &p)?;
         let k = args.stride.unwrap_or(0);
-        let r = validate::stride_traces(&session.participant, &trial.name, trial.condition.as_str(), p.calibration, &a.estimate, k)
-            .with_context(|| format!("trial {trial_name} has {} strides; no stride {k}", a.estimate.strides.len()))?;
+        let r = validate::stride_traces(
+            &session.participant,
+            &trial.name,
+            trial.condition.as_str(),
+            p.calibration,
+            &a.estimate,
+            k,
+        )
+        .with_context(|| format!("trial {trial_name} has {} strides; no stride {k}", a.estimate.strides.len()))?;
         return Ok(stride_figure(args.kind, &r, params));
     }
     let cals: Vec<CalibrationMode> = match args.calibration {

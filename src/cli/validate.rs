@@ -51,7 +51,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ),
     };
     let out_dir = args.out_dir.clone().unwrap_or_else(|| {
-        let base = if args.path.is_dir() { args.path.clone() } else { args.path.parent().map(|p| p.to_path_buf()).unwrap_or_default() };
+        let base = if args.path.is_dir() {
+            args.path.clone()
+        } else {
+            args.path.parent().map(|p| p.to_path_buf()).unwrap_or_default()
+        };
         base.join("validation")
     });
     let t0 = std::time::Instant::now();

@@ -137,21 +137,19 @@ pub fn change_points(series: &[(f64, f64)], max_changes: usize, min_side: usize,
     t
 }
 
-/// Condition-change intervals across trials: the `k`-th interval spans the `k`-th change time of every
-/// trial that has one (min to max), s.
-pub fn change_intervals(per_trial: &[Vec<f64>]) -> Vec<[f64; 2]> {
-    let k = per_trial.iter().map(|v| v.len()).max().unwrap_or(0);
-    (0..k)
-        .filter_map(|i| {
-            let v: Vec<f64> = per_trial.iter().filter_map(|t| t.get(i).copied()).collect();
-            if v.is_empty() {
-                return None;
-            }
-            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            Some([lo, hi])
-        })
-        .collect()
+/// Condition-change intervals across trials: all trials' change times pooled, sorted and split where
+/// consecutive times are more than `gap_s` apart; each group gives one interval (min to max), s.
+pub fn change_intervals(per_trial: &[Vec<f64>], gap_s: f64) -> Vec<[f64; 2]> {
+    let mut t: Vec<f64> = per_trial.iter().flatten().copied().filter(|x| x.is_finite()).collect();
+    t.sort_by(f64::total_cmp);
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    for x in t {
+        match out.last_mut() {
+            Some(iv) if x - iv[1] <= gap_s => iv[1] = x,
+            _ => out.push([x, x]),
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -179,7 +177,7 @@ mod tests {
         let flat: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, 5.0 + ((i * 7 % 5) as f64 - 2.0) * 0.5)).collect();
         assert!(change_points(&flat, 2, 10, 4.0).is_empty());
         assert_eq!(
-            change_intervals(&[vec![10.0, 50.0], vec![12.0, 47.0], vec![11.0]]),
+            change_intervals(&[vec![10.0, 50.0], vec![12.0, 47.0], vec![48.5]], 20.0),
             vec![[10.0, 12.0], [47.0, 50.0]]
         );
     }

@@ -161,7 +161,7 @@ pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
         anovas,
         drift_bins,
         drift_fits,
-        change_intervals_s: drift::change_intervals(&per_trial),
+        change_intervals_s: drift::change_intervals(&per_trial, 60.0),
     }
 }
 

@@ -1,0 +1,176 @@
+//! End to end on simulated cohorts: with errors off (but an unknown clock offset) the optical reference
+//! equals the simulator's truth, the offset is found within one IMU sample and turns are excluded; with
+//! realistic errors every output is written and summary.csv / drift.csv are recomputed from steps.csv.
+use fpalab::io::{self, Loaded};
+use fpalab::model::Cohort;
+use fpalab::params::{CalibrationMode, Params};
+use fpalab::simulate::{self, Protocol, SimConfig, SimErrors};
+use fpalab::validate::{self, report};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+fn read_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let body: String = text.lines().filter(|l| !l.starts_with('#')).map(|l| format!("{l}\n")).collect();
+    let mut r = csv::Reader::from_reader(body.as_bytes());
+    let h = r.headers().unwrap().clone();
+    r.records()
+        .map(|rec| h.iter().zip(rec.unwrap().iter()).map(|(a, b)| (a.to_string(), b.to_string())).collect())
+        .collect()
+}
+
+fn cohort(dir: &Path, errors: SimErrors, participants: usize, seed: u64) -> Cohort {
+    let cfg = SimConfig { participants, seed, protocol: Protocol::Short, errors, ..Default::default() };
+    simulate::write_cohort(dir, &cfg, false, &|| {}).unwrap();
+    match io::load_path(dir).unwrap() {
+        Loaded::Cohort(c) => c,
+        _ => panic!("not a cohort"),
+    }
+}
+
+fn f(m: &BTreeMap<String, String>, k: &str) -> Option<f64> {
+    m.get(k).and_then(|v| v.parse().ok())
+}
+
+#[test]
+fn errors_off_optical_equals_truth_sync_and_turns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut errors = SimErrors::none();
+    errors.sync_offset_max_s = 1.5; // an unknown clock offset, everything else off
+    let mut c = cohort(tmp.path(), errors, 2, 7);
+    // Open the walkway limits wide so that the turns must be caught by the yaw criterion alone.
+    for s in &mut c.sessions {
+        s.lab.walkway_min_m = -5.0;
+        s.lab.walkway_max_m = 5.0;
+    }
+    let v = validate::validate_cohort(&c, &[CalibrationMode::Optical], &Params::default(), &|| {}).unwrap();
+    let mut checked_offsets = 0;
+    let mut used = 0;
+    let mut max_err: f64 = 0.0;
+    let mut turning_seen = 0;
+    for s in &c.sessions {
+        let sv = v.sessions.iter().find(|x| x.participant == s.participant).unwrap();
+        for t in &s.trials {
+            let truth = read_rows(&s.root().join("truth").join(format!("{}.csv", t.name)));
+            let tr = sv.trials.iter().find(|x| x.trial == t.name).unwrap();
+            let true_off = f(&truth[0], "t_start_mocap_s").unwrap() - f(&truth[0], "t_start_s").unwrap();
+            let found = tr.sync.as_ref().expect("synchronised").offset_s;
+            assert!(
+                (found - true_off).abs() < 1.0 / 60.0,
+                "{} {}: offset {found} vs {true_off}",
+                s.participant,
+                t.name
+            );
+            checked_offsets += 1;
+            assert_eq!(
+                tr.n_start_in_stance, tr.n_strides,
+                "{} {}: an IMU stride start outside mocap stance",
+                s.participant, t.name
+            );
+            for step in sv.steps.iter().filter(|x| x.trial == t.name) {
+                let Some(row) = truth.iter().find(|r| (f(r, "t_start_s").unwrap() - step.t_start_s).abs() < 0.03)
+                else {
+                    continue;
+                };
+                let turning = row["turning"] == "true";
+                if turning {
+                    turning_seen += 1;
+                    assert!(
+                        !step.excluded.is_empty(),
+                        "{} {} stride {}: a turning stride was used",
+                        s.participant,
+                        t.name,
+                        step.stride
+                    );
+                }
+                if step.excluded.is_empty() {
+                    used += 1;
+                    let e = step.fpa_optical_deg.unwrap() - f(row, "fpa_deg").unwrap();
+                    max_err = max_err.max(e.abs());
+                }
+            }
+        }
+    }
+    assert!(checked_offsets >= 8);
+    assert!(turning_seen > 10, "the simulated trials have turns");
+    assert!(used >= 20, "only {used} straight strides");
+    assert!(max_err < 0.3, "optical reference differs from the truth by up to {max_err}°");
+    eprintln!("errors off: {used} straight strides, max |optical − truth| = {max_err:.5}°");
+}
+
+#[test]
+fn realistic_outputs_agree_with_steps_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    let c = cohort(&tmp.path().join("cohort"), SimErrors::realistic(), 3, 3);
+    let params = Params::default();
+    let v = validate::validate_cohort(&c, &validate::DEFAULT_CALIBRATIONS, &params, &|| {}).unwrap();
+    let out = tmp.path().join("out");
+    let written = report::write_all(&v, &out, false).unwrap();
+    assert!(report::write_all(&v, &out, false).is_err(), "must not overwrite without force");
+    for name in
+        ["steps.csv", "summary.csv", "drift.csv", "sync.csv", "stats.txt", "mount_static.csv", "mount_walking.csv"]
+    {
+        assert!(out.join(name).is_file(), "{name} missing");
+    }
+    let figs = written.iter().filter(|p| p.extension().is_some_and(|e| e == "png")).count();
+    assert!(figs >= 16, "only {figs} PNG figures");
+    assert!(
+        out.join("figures/fig10_5_drift.svg").is_file() && out.join("figures/fig6_4_stride_velocity.png").is_file()
+    );
+    let head = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    assert!(head.starts_with("# fpalab") && head.contains(&params.hash_hex()));
+
+    // Recompute summary.csv from steps.csv with plain code.
+    let steps = read_rows(&out.join("steps.csv"));
+    let summary = read_rows(&out.join("summary.csv"));
+    assert!(!summary.is_empty());
+    for row in &summary {
+        let (cal, method, cond) = (&row["calibration"], &row["method"], &row["condition"]);
+        let col = if method == "pdp" { "fpa_pdp_deg" } else { "fpa_traj_deg" };
+        let conds: Vec<&str> =
+            if cond == "walking" { vec!["natural", "toe-in", "toe-out"] } else { vec![cond.as_str()] };
+        let mut per_trial: BTreeMap<(String, String), Vec<f64>> = BTreeMap::new();
+        for s in &steps {
+            if &s["calibration"] != cal || !conds.contains(&s["condition"].as_str()) || !s["excluded"].is_empty() {
+                continue;
+            }
+            if let (Some(a), Some(o)) = (f(s, col), f(s, "fpa_optical_deg")) {
+                per_trial.entry((s["participant"].clone(), s["trial"].clone())).or_default().push(a - o);
+            }
+        }
+        let n_steps: usize = per_trial.values().map(|d| d.len()).sum();
+        assert_eq!(n_steps.to_string(), row["n_steps"], "{cal} {method} {cond}");
+        assert_eq!(per_trial.len().to_string(), row["n_trials"]);
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        let md: Vec<f64> = per_trial.values().map(|d| mean(d)).collect();
+        let mae: Vec<f64> = per_trial.values().map(|d| mean(&d.iter().map(|x| x.abs()).collect::<Vec<_>>())).collect();
+        let rmse: Vec<f64> =
+            per_trial.values().map(|d| mean(&d.iter().map(|x| x * x).collect::<Vec<_>>()).sqrt()).collect();
+        for (k, val) in [("mean_diff_deg", mean(&md)), ("mae_deg", mean(&mae)), ("rmse_deg", mean(&rmse))] {
+            let got = f(row, k).unwrap();
+            assert!((got - val).abs() < 1e-9 * val.abs().max(1.0), "{cal} {method} {cond} {k}: {got} vs {val}");
+        }
+    }
+    // Recompute drift.csv.
+    let drift = read_rows(&out.join("drift.csv"));
+    assert!(!drift.is_empty(), "the short protocol has a mixed trial");
+    let bin = params.validation.drift_bin_s;
+    for row in &drift {
+        let col = if row["method"] == "pdp" { "fpa_pdp_deg" } else { "fpa_traj_deg" };
+        let lo = f(row, "bin_start_s").unwrap();
+        let d: Vec<f64> = steps
+            .iter()
+            .filter(|s| s["calibration"] == row["calibration"] && s["condition"] == "mixed" && s["excluded"].is_empty())
+            .filter(|s| {
+                let t = f(s, "t_start_s").unwrap();
+                t >= lo && t < lo + bin
+            })
+            .filter_map(|s| Some(f(s, col)? - f(s, "fpa_optical_deg")?))
+            .collect();
+        assert_eq!(d.len().to_string(), row["n_steps"]);
+        let rmse = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+        assert!((rmse - f(row, "rmse_deg").unwrap()).abs() < 1e-9 * rmse.max(1.0));
+    }
+    let stats = std::fs::read_to_string(out.join("stats.txt")).unwrap();
+    assert!(stats.contains("paired t-test") && stats.contains("limits of agreement"));
+}

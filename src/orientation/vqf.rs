@@ -10,9 +10,11 @@
 //!   correction is the shortest rotation that turns it onto +z, applied to `q_acc` at every sample.
 //! - The output is `q_LS = q_acc ⊗ q_gyr`; heading is arbitrary (no magnetometer).
 //!
-//! Why not a crate: `vqf-rs` 0.3 (port with parity tests) and `vqf` 0.4.1 (no tests) exist, but this
-//! project could not check either against the reference implementation's test data offline (see
-//! `docs/realdata.md`), so the basic filter is implemented here and tested on synthetic motion.
+//! The steps follow the reference `BasicVQF` (dlaidig/vqf, `vqf/cpp/basicvqf.cpp`: gyroscope step before
+//! the accelerometer step for every sample, `[0 0 0]` accelerometer samples ignored, the mean-then-steady-
+//! state filter start once `count·T ≥ τ_acc`). `tests/realdata_vqf.rs` checks the output against the
+//! crate `vqf-rs` 0.3.0 run with its bias estimation and rest/magnetic logic off on the real gaitmap
+//! recording (agreement < 1e-6°); `vqf-rs`'s own parity tests pass. See `docs/realdata.md`.
 
 use super::strapdown::{exp_rotvec, tilt_correction};
 use nalgebra::{UnitQuaternion, Vector3};
@@ -35,34 +37,37 @@ pub fn run(acc: &[Vector3<f64>], gyr: &[Vector3<f64>], rate_hz: f64, tau_acc_s: 
     let (b, a) = butter2(fc, ts);
     let mut q_gyr = UnitQuaternion::identity();
     let mut q_acc = UnitQuaternion::identity();
-    let init_n = ((tau_acc_s / ts).round() as usize).max(1);
     let mut mean = Vector3::zeros();
     let mut count = 0usize;
+    let mut initialising = true;
     let mut st = [Vector3::zeros(); 2];
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
-        // gyroscope step (rate of sample i over the interval ending at i; none for the first sample)
-        if i > 0 {
-            q_gyr *= exp_rotvec(&(gyr[i] * ts));
-        }
-        let a_i = q_gyr * acc[i];
-        let lp = if count < init_n {
-            count += 1;
-            mean += (a_i - mean) / count as f64;
-            if count == init_n {
-                st = [mean * (1.0 - b[0]), mean * (b[2] - a[1])];
+        // gyroscope step with this sample's rate (VQF's updateGyr precedes updateAcc for every sample)
+        q_gyr *= exp_rotvec(&(gyr[i] * ts));
+        // samples with acc = [0 0 0] carry no inclination information (VQF ignores them)
+        if acc[i] != Vector3::zeros() {
+            let a_i = q_gyr * acc[i];
+            let lp = if initialising {
+                // running mean until τ_acc has passed, then start the filter in steady state
+                count += 1;
+                mean += (a_i - mean) / count as f64;
+                if count as f64 * ts >= tau_acc_s {
+                    st = [mean * (1.0 - b[0]), mean * (b[2] - a[1])];
+                    initialising = false;
+                }
+                mean
+            } else {
+                let y = a_i * b[0] + st[0];
+                st[0] = a_i * b[1] - y * a[0] + st[1];
+                st[1] = a_i * b[2] - y * a[1];
+                y
+            };
+            let e = q_acc * lp;
+            if e.norm() > 1e-9 {
+                q_acc = tilt_correction(&e) * q_acc;
+                q_acc.renormalize();
             }
-            mean
-        } else {
-            let y = a_i * b[0] + st[0];
-            st[0] = a_i * b[1] - y * a[0] + st[1];
-            st[1] = a_i * b[2] - y * a[1];
-            y
-        };
-        let e = q_acc * lp;
-        if e.norm() > 1e-9 {
-            q_acc = tilt_correction(&e) * q_acc;
-            q_acc.renormalize();
         }
         out.push(q_acc * q_gyr);
     }

@@ -125,6 +125,8 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
     }
     // Work on acc/gyr columns (derive them from dv/dq if needed), then resample if asked or irregular.
     let (acc, gyr) = raw_acc_gyr(rec)?;
+    // dv/dq increments (no Acc/Gyr columns) stay increments only on the file's own grid
+    let mut from_increments = rec.acc_s_mps2.is_none() || rec.gyr_s_radps.is_none();
     let mut work = rec.clone();
     work.acc_s_mps2 = Some(acc);
     work.gyr_s_radps = Some(gyr);
@@ -142,6 +144,7 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
     if let Some(r) = target {
         work = resample::resample_recording(&work, r)?;
         resampled_from_hz = Some(rec.sample_rate_hz);
+        from_increments = false;
         notes.push(format!("resampled {:.2} Hz → {r:.2} Hz (interval means)", rec.sample_rate_hz));
     }
     let rate = work.sample_rate_hz;
@@ -195,7 +198,7 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
         quat_ls: quat,
         valid,
         gaps: work.gaps.clone(),
-        acc_from_increments: false,
+        acc_from_increments: from_increments,
     };
     Ok(RawSignals {
         signals,

@@ -23,7 +23,11 @@ fn basic_vqf_matches_vqf_rs_on_real_walking() {
     for line in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
         let r = UnitQuaternion::from_quaternion(Quaternion::new(f[1], f[2], f[3], f[4]));
-        worst = worst.max(r.angle_to(&q[f[0] as usize]).to_degrees());
+        let d = r.angle_to(&q[f[0] as usize]).to_degrees();
+        if d > worst && std::env::var("VQF_DEBUG").is_ok() {
+            eprintln!("sample {} diff {d:e}", f[0]);
+        }
+        worst = worst.max(d);
         rows += 1;
     }
     assert!(rows > 900, "{rows} fixture rows");

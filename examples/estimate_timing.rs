@@ -25,4 +25,28 @@ fn main() {
         fpalab::estimate::estimate_into(input, &mut e).unwrap();
     }
     println!("estimate {:?} ({} strides, {} samples)", t.elapsed() / n, e.strides.len(), sig.len());
+    pieces(&sig);
+}
+
+#[allow(dead_code)]
+fn pieces(sig: &fpalab::signal::InertialSignals) {
+    let n = 50;
+    let t = Instant::now();
+    for _ in 0..n {
+        let v: Vec<f64> = sig.acc_s_mps2.iter().map(|a| a.norm()).collect();
+        std::hint::black_box(v);
+    }
+    println!("  norm      {:?}", t.elapsed() / n);
+    let x: Vec<f64> = sig.acc_s_mps2.iter().map(|a| a.norm()).collect();
+    let t = Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(fpalab::signal::window::moving_variance(&x, 3));
+    }
+    println!("  variance  {:?}", t.elapsed() / n);
+    let t = Instant::now();
+    for _ in 0..n {
+        let v: Vec<nalgebra::Vector3<f64>> = sig.quat_ls.iter().zip(&sig.acc_s_mps2).map(|(q, a)| q * a).collect();
+        std::hint::black_box(v);
+    }
+    println!("  rotate    {:?}", t.elapsed() / n);
 }

@@ -40,35 +40,62 @@ pub fn moving_variance(x: &[f64], half: usize) -> Vec<f64> {
     out
 }
 
-/// As [`moving_variance`], into `out` (cleared first). Direct sums over the window: the window is a
-/// few samples wide, and this is exact where running sums would lose precision.
+/// As [`moving_variance`], into `out` (cleared first). Sliding window sums of the values centred on
+/// their first sample (so the squares stay small), recomputed exactly every 1024 samples so rounding
+/// cannot accumulate.
 pub fn moving_variance_into(x: &[f64], half: usize, out: &mut Vec<f64>) {
     let n = x.len();
     out.clear();
-    out.extend((0..n).map(|i| {
-        let lo = i.saturating_sub(half);
-        let hi = (i + half + 1).min(n);
-        let w = &x[lo..hi];
-        let c = w.len() as f64;
-        let m = w.iter().sum::<f64>() / c;
-        w.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / c
-    }));
+    if n == 0 {
+        return;
+    }
+    let c0 = x[0];
+    let exact = |lo: usize, hi: usize| -> (f64, f64) {
+        x[lo..hi].iter().fold((0.0, 0.0), |(s1, s2), v| {
+            let d = v - c0;
+            (s1 + d, s2 + d * d)
+        })
+    };
+    let (mut lo, mut hi) = (0usize, (half + 1).min(n));
+    let (mut s1, mut s2) = exact(lo, hi);
+    for i in 0..n {
+        let new_lo = i.saturating_sub(half);
+        let new_hi = (i + half + 1).min(n);
+        if i % 1024 == 0 {
+            (s1, s2) = exact(new_lo, new_hi);
+        } else {
+            while hi < new_hi {
+                let d = x[hi] - c0;
+                s1 += d;
+                s2 += d * d;
+                hi += 1;
+            }
+            while lo < new_lo {
+                let d = x[lo] - c0;
+                s1 -= d;
+                s2 -= d * d;
+                lo += 1;
+            }
+        }
+        (lo, hi) = (new_lo, new_hi);
+        let c = (hi - lo) as f64;
+        let m = s1 / c;
+        out.push((s2 / c - m * m).max(0.0));
+    }
 }
-
-type Prefix = (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>, f64, f64, f64);
 
 /// Reusable buffers of [`hann_smooth_vectors`].
 #[derive(Debug, Clone, Default)]
 pub struct HannScratch {
     theta: f64,
     trig: Vec<(f64, f64)>,
-    prefix: Vec<Prefix>,
 }
 
 /// Hanning smoothing of 3-vectors with a window of `n_win` samples (odd), exactly as [`smooth_with`]
 /// with [`hanning`] weights (edges renormalised over the part of the window inside `x`), but in O(len)
 /// instead of O(len · n_win): the Hann weights `½(1 + cos θm)`, θ = π/(h+1), m = −h…h, are split into a
-/// boxcar and a cosine term whose sliding sums come from prefix sums of `x_j`, `cos(θj)·x_j`, `sin(θj)·x_j`.
+/// boxcar and a cosine term, `cos θ(j−i) = cos θj·cos θi + sin θj·sin θi`, whose window sums of `x_j`,
+/// `cos(θj)·x_j`, `sin(θj)·x_j` slide along the signal.
 /// Appends `x.len()` values to `out`; `scratch` is reused between calls (no allocation once warm).
 pub fn hann_smooth_vectors(
     x: &[nalgebra::Vector3<f64>],
@@ -76,6 +103,7 @@ pub fn hann_smooth_vectors(
     scratch: &mut HannScratch,
     out: &mut Vec<nalgebra::Vector3<f64>>,
 ) {
+    use nalgebra::Vector3;
     let n = x.len();
     if n == 0 {
         return;
@@ -98,36 +126,34 @@ pub fn hann_smooth_vectors(
             (c, s)
         }));
     }
-    // Prefix sums (exclusive): [Σx, Σcos·x, Σsin·x] and [count, Σcos, Σsin].
-    use nalgebra::Vector3;
-    let mut p0 = Vector3::zeros();
-    let mut pc = Vector3::zeros();
-    let mut ps = Vector3::zeros();
-    let (mut q0, mut qc, mut qs) = (0.0, 0.0, 0.0);
-    let pre = &mut scratch.prefix;
-    pre.clear();
-    pre.push((p0, pc, ps, q0, qc, qs));
-    for (j, xj) in x.iter().enumerate() {
+    // Window sums over j ∈ [i−h, i+h] ∩ [0, n): Σx, Σcos·x, Σsin·x and the same of the weights.
+    let (mut s0, mut sc, mut ss) = (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    let (mut w0, mut wc, mut ws) = (0.0, 0.0, 0.0);
+    let mut add = |j: usize, sign: f64, s0: &mut Vector3<f64>, sc: &mut Vector3<f64>, ss: &mut Vector3<f64>| {
         let (c, s) = trig[j];
-        p0 += xj;
-        pc += xj * c;
-        ps += xj * s;
-        q0 += 1.0;
-        qc += c;
-        qs += s;
-        pre.push((p0, pc, ps, q0, qc, qs));
+        *s0 += x[j] * sign;
+        *sc += x[j] * (c * sign);
+        *ss += x[j] * (s * sign);
+        w0 += sign;
+        wc += c * sign;
+        ws += s * sign;
+        (w0, wc, ws)
+    };
+    let mut w = (0.0, 0.0, 0.0);
+    for j in 0..=h.min(n - 1) {
+        w = add(j, 1.0, &mut s0, &mut sc, &mut ss);
     }
     for i in 0..n {
-        let lo = i.saturating_sub(h);
-        let hi = (i + h + 1).min(n);
-        let (a, b) = (&pre[lo], &pre[hi]);
         let (ci, si) = trig[i];
-        let sx0 = b.0 - a.0;
-        let sxc = (b.1 - a.1) * ci + (b.2 - a.2) * si;
-        let w0 = b.3 - a.3;
-        let wc = (b.4 - a.4) * ci + (b.5 - a.5) * si;
-        let ws = w0 + wc;
-        out.push(if ws > 1e-12 { (sx0 + sxc) / ws } else { x[i] });
+        let num = s0 + sc * ci + ss * si;
+        let den = w.0 + w.1 * ci + w.2 * si;
+        out.push(if den > 1e-12 { num / den } else { x[i] });
+        if i + h + 1 < n {
+            w = add(i + h + 1, 1.0, &mut s0, &mut sc, &mut ss);
+        }
+        if i >= h {
+            w = add(i - h, -1.0, &mut s0, &mut sc, &mut ss);
+        }
     }
 }
 
@@ -175,6 +201,22 @@ mod tests {
         assert!(v[0].abs() < 1e-12);
         // i=1: [0,0,3] → mean 1, var (1+1+4)/3=2
         assert!((v[1] - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn sliding_variance_matches_direct() {
+        let x: Vec<f64> = (0..5000).map(|i| 9.81 + 3.0 * ((i as f64) * 0.37).sin() + if i % 97 == 0 { 20.0 } else { 0.0 }).collect();
+        for half in [0usize, 1, 3, 10] {
+            let v = moving_variance(&x, half);
+            for (i, vi) in v.iter().enumerate() {
+                let lo = i.saturating_sub(half);
+                let hi = (i + half + 1).min(x.len());
+                let w = &x[lo..hi];
+                let m = w.iter().sum::<f64>() / w.len() as f64;
+                let d = w.iter().map(|a| (a - m) * (a - m)).sum::<f64>() / w.len() as f64;
+                assert!((vi - d).abs() < 1e-9, "half {half} i {i}: {vi} vs {d}");
+            }
+        }
     }
 
     #[test]

@@ -195,3 +195,42 @@ fn every_view_exports_as_svg_and_png_with_params() {
         eprintln!("exports kept in {}", dir.keep().display());
     }
 }
+
+#[test]
+fn a_simulated_cohort_opens_with_tree_optical_reference_and_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().join("cohort");
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_fpalab"))
+        .args(["simulate", "--participants", "1", "--protocol", "short", "--seed", "3"])
+        .arg(&root)
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(root.clone()));
+    app.wait_for_background();
+    assert!(app.state.results.error.is_none(), "{:?}", app.state.results.error);
+    assert!(state::stride_count(&app.state) > 5);
+    let reference = app.state.dataset.as_ref().unwrap().reference.clone();
+    assert!(reference.is_some_and(|r| r.iter().any(|s| s.fpa_deg.is_some())), "optical FPA from validate_session");
+    let v = app.stats.validation.clone().expect("validate_session ran in the background");
+    assert!(!v.steps.is_empty());
+    // Table 10.1 rows come from validate::summary over the strides it keeps. (At the time of writing the
+    // simulator's walkway and the validation's turn/walkway exclusion leave no straight stride in the short
+    // protocol, also in `fpalab validate`; the view then says so.)
+    let used = v.steps.iter().filter(|s| s.excluded.is_empty()).count();
+    assert_eq!(app.stats.summary.is_empty(), used == 0);
+    let refs = app.state.dataset.as_ref().unwrap().reference.clone().unwrap();
+    assert!(refs.iter().any(|r| r.excluded.is_some()), "exclusion reasons reach the per-step view");
+    assert_eq!(app.state.recent.first(), Some(&root));
+    let mut h = harness(app);
+    settle(&mut h);
+    h.get_by_label_contains("Cohort");
+    h.get_by_label_contains("P01");
+    h.get_by_label("Statistics").click();
+    settle(&mut h);
+    h.get_by_label_contains("Every calibration mode");
+    h.get_by_label("Per-step FPA").click();
+    settle(&mut h);
+    h.get_by_label_contains("excluded or flagged");
+}

@@ -122,6 +122,7 @@ pub fn demo_dataset(duration_s: f64) -> Dataset {
         signals: Arc::new(signals),
         calibration: None,
         reference: Some(Arc::new(reference)),
+        session: None,
         warnings: Vec::new(),
     }
 }
@@ -131,8 +132,8 @@ fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
     if !path.exists() {
         return Err(format!("{}: no such file or folder", path.display()));
     }
-    match load_any(path)? {
-        Loaded::Imu(rec) => {
+    match crate::io::load_path(path).map_err(|e| e.to_string())? {
+        crate::io::Loaded::ImuFile(rec) => {
             progress.set(0.6, "deriving signals");
             let signals = signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?;
             let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -146,6 +147,7 @@ fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
                 signals: Arc::new(signals),
                 calibration: None,
                 reference: None,
+                session: None,
                 warnings: Vec::new(),
             };
             Ok(Command::Opened {
@@ -154,19 +156,23 @@ fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
                 dataset: Some(Box::new(d)),
             })
         }
-        Loaded::Session(session) => {
+        crate::io::Loaded::Session(session) => {
             let d = match session.trials.first() {
                 Some(t) => Some(Box::new(load_trial(&session, t, progress)?)),
                 None => None,
             };
-            Ok(Command::Opened { path: Some(path.to_path_buf()), source: Source::Session(session), dataset: d })
+            Ok(Command::Opened {
+                path: Some(path.to_path_buf()),
+                source: Source::Session(Box::new(session)),
+                dataset: d,
+            })
         }
-        Loaded::Cohort(cohort) => {
+        crate::io::Loaded::Cohort(cohort) => {
             let d = match cohort.sessions.first().and_then(|s| s.trials.first().map(|t| (s, t))) {
                 Some((s, t)) => Some(Box::new(load_trial(s, t, progress)?)),
                 None => None,
             };
-            Ok(Command::Opened { path: Some(path.to_path_buf()), source: Source::Cohort(cohort), dataset: d })
+            Ok(Command::Opened { path: Some(path.to_path_buf()), source: Source::Cohort(Box::new(cohort)), dataset: d })
         }
     }
 }
@@ -195,23 +201,7 @@ fn load_trial(session: &Session, trial: &TrialSpec, progress: &Progress) -> Resu
         signals: Arc::new(signals),
         calibration: cal,
         reference: None,
+        session: Some(Arc::new(session.clone())),
         warnings,
     })
-}
-
-/// What a path holds.
-#[allow(dead_code)] // sessions and cohorts arrive with the manifest reader (issue 2)
-enum Loaded {
-    Imu(Box<crate::model::ImuRecording>),
-    Session(Box<Session>),
-    Cohort(Box<crate::model::Cohort>),
-}
-
-/// Read whatever `path` is: an IMU file, a session (folder or manifest) or a cohort folder.
-fn load_any(path: &Path) -> Result<Loaded, String> {
-    let is_manifest = path.extension().is_some_and(|e| e == "toml");
-    if path.is_file() && !is_manifest {
-        return crate::io::read_imu(path).map(|r| Loaded::Imu(Box::new(r))).map_err(|e| e.to_string());
-    }
-    Err(format!("{}: sessions and cohorts need the manifest reader (not in this build yet)", path.display()))
 }

@@ -136,7 +136,18 @@ impl Workbench {
         if effect.recompute || effect.revalidate {
             let wake = self.waker();
             self.stats.start(&self.state, wake);
+            self.refresh_reference();
         }
+    }
+
+    /// Take the current trial's optical strides from the session validation (for the current calibration).
+    fn refresh_reference(&mut self) {
+        let Some(d) = &self.state.dataset else { return };
+        if d.session.is_none() {
+            return;
+        }
+        let r = self.stats.reference_for(&d.participant, &d.trial, self.state.params.calibration.as_str());
+        let _ = state::apply(&mut self.state, Command::SetReference(r.map(std::sync::Arc::new)));
     }
 
     fn waker(&self) -> impl Fn() + Send + 'static {
@@ -166,6 +177,21 @@ impl Workbench {
         }
     }
 
+    /// Wait for the background validation/statistics too (tests and benches).
+    pub fn wait_for_background(&mut self) {
+        self.wait_for_load();
+        loop {
+            let (running, validated) = self.stats.poll();
+            if validated {
+                self.refresh_reference();
+            }
+            if !running {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+    }
+
     /// Is a load or a background statistics job running?
     pub fn busy(&self) -> bool {
         self.job.is_some() || self.stats.job.is_some()
@@ -188,8 +214,12 @@ impl Workbench {
                 None => ctx.request_repaint_after(std::time::Duration::from_millis(100)),
             }
         }
-        if self.stats.poll() {
+        let (running, validated) = self.stats.poll();
+        if running {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        if validated {
+            self.refresh_reference();
         }
     }
 
@@ -211,9 +241,8 @@ impl Workbench {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 self.tree_ui(ui);
                 ui.separator();
-                params_ui::params_ui(ui, &self.state, &mut out);
-                ui.separator();
                 self.params_file_ui(ui, &mut out);
+                params_ui::params_ui(ui, &self.state, &mut out);
             });
         });
         egui::CentralPanel::default().show(ui, |ui| {

@@ -109,6 +109,27 @@ pub const SPECS: &[ParamSpec] = &[
     spec!("validation.turn_window_s", "turn window", "s", 0.05, validation.turn_window_s, None, true),
     spec!("validation.turn_pre_exclude_s", "pre-turn exclusion", "s", 0.05, validation.turn_pre_exclude_s, None, true),
     spec!("validation.drift_bin_s", "drift bin", "s", 0.5, validation.drift_bin_s, None, true),
+    spec!(
+        "validation.mocap_stance_speed_mps",
+        "mocap foot-flat speed",
+        "m/s",
+        0.01,
+        validation.mocap_stance_speed_mps,
+        None,
+        true
+    ),
+    spec!("validation.mocap_stance_min_s", "mocap foot-flat min", "s", 0.01, validation.mocap_stance_min_s, None, true),
+    spec!(
+        "validation.sync_threshold_mps2",
+        "sync lift threshold",
+        "m/s²",
+        0.1,
+        validation.sync_threshold_mps2,
+        None,
+        true
+    ),
+    spec!("validation.sync_search_s", "sync search window", "s", 0.5, validation.sync_search_s, None, true),
+    spec!("validation.sync_xcorr_window_s", "sync xcorr window", "s", 0.1, validation.sync_xcorr_window_s, None, true),
 ];
 
 /// Keys of [`Params`] that are not plain numbers and have their own widgets in the panel.

@@ -54,6 +54,8 @@ pub struct Dataset {
     pub calibration: Option<Arc<CalibrationData>>,
     /// Reference strides (optical or simulated truth), if any.
     pub reference: Option<Arc<Vec<RefStride>>>,
+    /// The session the trial belongs to (validation against mocap runs on it in the background).
+    pub session: Option<Arc<Session>>,
     /// Problems met while loading, shown in the message bar.
     pub warnings: Vec<String>,
 }

@@ -78,16 +78,28 @@ pub fn rows_for(
     out
 }
 
-/// Background computation of the rows for every calibration mode.
-pub struct StatsJob {
-    pub generation: u64,
-    rx: mpsc::Receiver<Vec<SummaryRow>>,
+/// What the background job produced.
+pub enum Background {
+    /// Rows for every calibration mode of a dataset without mocap (the demo's truth as reference).
+    Rows(Vec<SummaryRow>),
+    /// `validate::validate_session` on the dataset's session: optical FPA, exclusions, Table 10.1.
+    Session(Result<Box<crate::validate::SessionValidation>, String>),
 }
 
-/// Latest background rows and the job computing new ones.
+/// Background validation / statistics job.
+pub struct StatsJob {
+    pub generation: u64,
+    rx: mpsc::Receiver<Background>,
+}
+
+/// Latest background results and the job computing new ones.
 #[derive(Default)]
 pub struct StatsCache {
     pub rows: Vec<SummaryRow>,
+    /// The session's validation (steps of every trial × calibration) and its Table 10.1 summary.
+    pub validation: Option<std::sync::Arc<crate::validate::SessionValidation>>,
+    pub summary: Vec<crate::validate::summary::SummaryRow>,
+    pub error: Option<String>,
     pub generation: u64,
     pub job: Option<StatsJob>,
 }
@@ -104,25 +116,82 @@ impl StatsCache {
         let (tx, rx) = mpsc::channel();
         let generation = s.generation;
         std::thread::spawn(move || {
-            let _ = tx.send(all_modes(&d, &params, side));
+            let out = match &d.session {
+                Some(session) => {
+                    let mut cals = crate::validate::DEFAULT_CALIBRATIONS.to_vec();
+                    if !cals.contains(&params.calibration) {
+                        cals.push(params.calibration);
+                    }
+                    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        crate::validate::validate_session(session, &cals, &params)
+                    }));
+                    Background::Session(match r {
+                        Ok(Ok(v)) => Ok(Box::new(v)),
+                        Ok(Err(e)) => Err(e.to_string()),
+                        Err(_) => Err("validation crashed (a bug in fpalab)".into()),
+                    })
+                }
+                None => Background::Rows(all_modes(&d, &params, side)),
+            };
+            let _ = tx.send(out);
             wake();
         });
         self.job = Some(StatsJob { generation, rx });
     }
-    /// Take finished results; true while a job is still running.
-    pub fn poll(&mut self) -> bool {
-        if let Some(j) = &self.job {
-            match j.rx.try_recv() {
-                Ok(rows) => {
-                    self.rows = rows;
-                    self.generation = j.generation;
-                    self.job = None;
+
+    /// Take finished results. Returns (still running, a session validation just arrived).
+    pub fn poll(&mut self) -> (bool, bool) {
+        let Some(j) = &self.job else { return (false, false) };
+        match j.rx.try_recv() {
+            Ok(out) => {
+                self.generation = j.generation;
+                self.job = None;
+                match out {
+                    Background::Rows(rows) => {
+                        self.rows = rows;
+                        self.validation = None;
+                        self.summary.clear();
+                        self.error = None;
+                        (false, false)
+                    }
+                    Background::Session(Ok(v)) => {
+                        self.summary = crate::validate::summary::summarize(&v.steps);
+                        self.validation = Some(std::sync::Arc::new(*v));
+                        self.error = None;
+                        (false, true)
+                    }
+                    Background::Session(Err(e)) => {
+                        self.error = Some(e);
+                        self.validation = None;
+                        self.summary.clear();
+                        (false, false)
+                    }
                 }
-                Err(mpsc::TryRecvError::Empty) => return true,
-                Err(mpsc::TryRecvError::Disconnected) => self.job = None,
+            }
+            Err(mpsc::TryRecvError::Empty) => (true, false),
+            Err(mpsc::TryRecvError::Disconnected) => {
+                self.job = None;
+                (false, false)
             }
         }
-        false
+    }
+
+    /// Reference strides of one trial and calibration from the session validation.
+    pub fn reference_for(&self, participant: &str, trial: &str, calibration: &str) -> Option<Vec<state::RefStride>> {
+        let v = self.validation.as_ref()?;
+        let mut r: Vec<state::RefStride> = v
+            .steps
+            .iter()
+            .filter(|st| st.participant == participant && st.trial == trial && st.calibration == calibration)
+            .map(|st| state::RefStride {
+                t_start_s: st.t_start_s,
+                t_end_s: st.t_end_s,
+                fpa_deg: st.fpa_optical_deg,
+                excluded: (!st.excluded.is_empty()).then(|| st.excluded.clone()),
+            })
+            .collect();
+        r.sort_by(|a, b| a.t_start_s.total_cmp(&b.t_start_s));
+        Some(r)
     }
 }
 
@@ -164,7 +233,43 @@ pub fn stats_ui(ui: &mut egui::Ui, s: &AppState, cache: &StatsCache) {
             ui.label("recomputing");
         }
     });
-    table_ui(ui, "stats_all", &cache.rows);
+    if let Some(e) = &cache.error {
+        ui.colored_label(ui.visuals().error_fg_color, format!("validation: {e}"));
+    }
+    if cache.summary.is_empty() {
+        table_ui(ui, "stats_all", &cache.rows);
+    } else {
+        library_table_ui(ui, &cache.summary);
+    }
+}
+
+/// The session's Table 10.1 rows from `validate::summary` (every trial, calibration, method).
+fn library_table_ui(ui: &mut egui::Ui, rows: &[crate::validate::summary::SummaryRow]) {
+    let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.3}"));
+    egui::ScrollArea::vertical().id_salt("summary_scroll").show(ui, |ui| {
+        egui::Grid::new("stats_lib").striped(true).num_columns(10).show(ui, |ui| {
+            for h in ["calibration", "method", "condition", "steps", "mean diff", "SD", "MAE", "RMSE", "R²", "LoA"] {
+                ui.strong(h);
+            }
+            ui.end_row();
+            for r in rows {
+                ui.label(&r.calibration);
+                ui.label(&r.method);
+                ui.label(&r.condition);
+                ui.label(r.n_steps.to_string());
+                ui.label(format!("{:.2}", r.mean_diff_deg));
+                ui.label(format!("{:.2}", r.mean_diff_sd_deg));
+                ui.label(format!("{:.2}", r.mae_deg));
+                ui.label(format!("{:.2}", r.rmse_deg));
+                ui.label(f(r.r_squared));
+                ui.label(match (r.ba_loa_low_deg, r.ba_loa_high_deg) {
+                    (Some(a), Some(b)) => format!("{a:.1} … {b:.1}"),
+                    _ => "–".into(),
+                });
+                ui.end_row();
+            }
+        });
+    });
 }
 
 fn table_ui(ui: &mut egui::Ui, id: &str, rows: &[SummaryRow]) {

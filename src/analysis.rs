@@ -238,3 +238,31 @@ pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Pa
         warnings,
     })
 }
+
+/// Analyse a raw IMU CSV in one call (issue 7): the layout from the preset named `preset`
+/// (`gaitmap-left`, `gaitmap-right`, `xio`; see [`crate::io::generic::Preset`]) or, when `None`, recognised
+/// from the file's header ([`crate::io::generic::detect_preset`], `side` picking gaitmap's sensor), then
+/// [`analyze_raw`]. This is what `fpalab analyze FILE --preset NAME --side SIDE` needs.
+pub fn analyze_raw_file(path: &Path, preset: Option<&str>, side: Side, params: &Params) -> Result<TrialAnalysis> {
+    let preset = match preset {
+        Some(name) => crate::io::generic::Preset::from_name(name)?,
+        None => crate::io::generic::detect_preset(path, Some(side)).ok_or_else(|| {
+            Error::file(
+                path,
+                "not a known raw IMU layout; give --preset (gaitmap-left | gaitmap-right | xio) or a column mapping",
+            )
+        })?,
+    };
+    if let Some(ps) = preset.side() {
+        if ps != side {
+            return Err(Error::Other(format!(
+                "preset `{}` holds the {} foot's sensor but --side is {}",
+                preset.name(),
+                ps.as_str(),
+                side.as_str()
+            )));
+        }
+    }
+    let rec = crate::io::generic::read_with_preset(path, preset)?;
+    analyze_raw(path, rec, side, params)
+}

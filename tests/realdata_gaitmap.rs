@@ -113,3 +113,18 @@ fn walking_pca_removes_the_mean_fpa() {
     assert!(r.traj.imu_mean_deg.abs() < 5.0, "{}", r.traj.imu_mean_deg);
     assert!(r.traj.sd_deg < 1.4, "{}", r.traj.sd_deg);
 }
+
+/// One call per file, as `fpalab analyze FILE --preset NAME --side SIDE` will make it.
+#[test]
+fn one_call_per_file() {
+    use fpalab::model::Side;
+    let mut p = Params::default();
+    p.calibration = CalibrationMode::Fixture;
+    let g = data("gaitmap/imu_sample.csv");
+    let a = analysis::analyze_raw_file(&g, None, Side::Left, &p).unwrap();
+    assert!(a.estimate.strides.len() > 25);
+    assert!(a.warnings.iter().any(|w| w.contains("strapdown")));
+    assert!(analysis::analyze_raw_file(&g, Some("gaitmap-right"), Side::Left, &p).is_err());
+    let x = analysis::analyze_raw_file(&data("xio/short_walk.csv"), Some("xio"), Side::Right, &p).unwrap();
+    assert!(x.estimate.strides.len() > 10);
+}

@@ -202,6 +202,32 @@ impl Preset {
     }
 }
 
+/// Recognise a preset layout from the first two lines of a file: x-io's `Time (s),Gyroscope X (deg/s),…`
+/// header, or gaitmap's `sensor` / `axis` rows with `left_sensor`/`right_sensor` (then `side` picks the
+/// sensor; without it the left one when only it is present, else `None`). `None` if nothing matches.
+pub fn detect_preset(path: &Path, side: Option<crate::model::Side>) -> Option<Preset> {
+    use std::io::BufRead;
+    let f = std::fs::File::open(path).ok()?;
+    let mut lines = std::io::BufReader::new(f).lines();
+    let l1 = lines.next()?.ok()?;
+    let l1 = l1.trim_start_matches('\u{feff}');
+    if l1.starts_with("Time (s),Gyroscope X (deg/s)") {
+        return Some(Preset::Xio);
+    }
+    let l2 = lines.next()?.ok()?;
+    if l1.starts_with("sensor,") && l2.starts_with("axis,") && l2.contains("acc_x") && l2.contains("gyr_x") {
+        let (has_l, has_r) = (l1.contains("left_sensor"), l1.contains("right_sensor"));
+        return match side {
+            Some(crate::model::Side::Left) if has_l => Some(Preset::GaitmapLeft),
+            Some(crate::model::Side::Right) if has_r => Some(Preset::GaitmapRight),
+            None if has_l && !has_r => Some(Preset::GaitmapLeft),
+            None if has_r && !has_l => Some(Preset::GaitmapRight),
+            _ => None,
+        };
+    }
+    None
+}
+
 /// Read a raw IMU CSV with a named preset.
 pub fn read_with_preset(path: &Path, preset: Preset) -> Result<ImuRecording> {
     let mut rec = read_imu_csv(path, &preset.layout())?;
@@ -569,6 +595,19 @@ mod tests {
         let f = tmp("a,b\n1,2\n");
         let e = read_with_preset(f.path(), Preset::Xio).unwrap_err().to_string();
         assert!(e.contains("no column `Accelerometer X (g)`"), "{e}");
+    }
+
+    #[test]
+    fn detects_layouts() {
+        use crate::model::Side;
+        let f = tmp("sensor,left_sensor,right_sensor\naxis,acc_x,acc_x,gyr_x\n0,1,2,3\n");
+        assert_eq!(detect_preset(f.path(), Some(Side::Right)), Some(Preset::GaitmapRight));
+        assert_eq!(detect_preset(f.path(), Some(Side::Left)), Some(Preset::GaitmapLeft));
+        assert_eq!(detect_preset(f.path(), None), None);
+        let f = tmp("Time (s),Gyroscope X (deg/s),Gyroscope Y (deg/s)\n0,0,0\n");
+        assert_eq!(detect_preset(f.path(), None), Some(Preset::Xio));
+        let f = tmp("PacketCounter,SampleTimeFine\n1,2\n");
+        assert_eq!(detect_preset(f.path(), None), None);
     }
 
     #[test]

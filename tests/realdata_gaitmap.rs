@@ -118,8 +118,7 @@ fn walking_pca_removes_the_mean_fpa() {
 #[test]
 fn one_call_per_file() {
     use fpalab::model::Side;
-    let mut p = Params::default();
-    p.calibration = CalibrationMode::Fixture;
+    let p = Params { calibration: CalibrationMode::Fixture, ..Default::default() };
     let g = data("gaitmap/imu_sample.csv");
     let a = analysis::analyze_raw_file(&g, None, Side::Left, &p).unwrap();
     assert!(a.estimate.strides.len() > 25);

@@ -108,7 +108,7 @@ impl SimConfig {
     /// Time of the sync lift in every trial, s after the IMU's first sample (≥ 3 s standing in both
     /// the IMU and the mocap recording, whatever the clock offset).
     pub fn sync_lift_s(&self) -> f64 {
-        3.5 + self.errors.sync_offset_max_s
+        3.2 + self.errors.sync_offset_max_s
     }
 }
 

@@ -1,8 +1,8 @@
 //! Participants and the thesis protocol (§7): static, dynamic calibration, natural / toe-in / toe-out
 //! walking trials back and forth on the walkway with turns, and the 10-minute trial.
 //!
-//! Lab layout (top view, lab frame, m): passes run along the lab y axis between about `y = −1.7` and
-//! `y = 2.6` (4–7 steps per pass); 180° left turns over 2–3 strides of the instrumented foot take place
+//! Lab layout (top view, lab frame, m): passes run along the lab y axis between about `y = −2.2` and
+//! `y = 3.1` (3 strides = 6 steps per pass); 180° left turns over 2–3 strides of the instrumented foot take place
 //! beyond these ends; the thesis walkway limits `−0.6 … 1.5` m (the default `LabSettings`) lie inside the
 //! straight part.
 
@@ -45,8 +45,8 @@ impl Protocol {
 }
 
 /// Start and end of the straight part of the passes on the lab y axis, m.
-pub const PASS_Y_MIN_M: f64 = -1.7;
-pub const PASS_Y_MAX_M: f64 = 2.6;
+pub const PASS_Y_MIN_M: f64 = -2.2;
+pub const PASS_Y_MAX_M: f64 = 3.1;
 /// Radius of the 180° turns, m.
 pub const TURN_RADIUS_M: f64 = 0.45;
 /// Heading of the lab's y axis... the lab frame is turned about z relative to the local ENU frame L by
@@ -56,7 +56,8 @@ pub const LAB_YAW_IN_L_DEG: f64 = 23.0;
 /// Foot-frame marker positions (nominal, m): heel, metatarsal heads, and the static-only FMM.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FootMarkers {
-    /// `(name, position in F, m)`: HEE, FM1, FM5, FM2 (walking and static) and FMM (static only).
+    /// `(name, position in F, m)`: HEE, FM1, FM5 (walking and static), FM2 (static only, like FMM:
+    /// keeps the bundled sessions small; the FPA needs HEE, FM1 and FM5).
     pub walking: Vec<(String, Vector3<f64>)>,
     pub fmm: Vector3<f64>,
 }
@@ -357,7 +358,7 @@ pub fn walking_trial(
         Condition::Natural | Condition::Mixed => 1.0,
         _ => 0.95,
     };
-    let x_line0 = rng.gauss(0.0, 0.05);
+    let x_line0 = 1.0 + rng.gauss(0.0, 0.05);
     let mut falls: Vec<Fall> = Vec::new();
     let mut h = Vector3::new(x_line0, PASS_Y_MIN_M - 0.15, 0.0);
     let fpa_next = |c: Condition, r: &mut Rng, e: &mut f64| {
@@ -458,7 +459,7 @@ pub fn walking_trial(
         free_rest(t_lift + 0.8, 0.5, (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05), (h0, yaw[0], 0.0)),
     );
     let still0_start = t_lift + 1.3;
-    let t_walk = still0_start + 2.2;
+    let t_walk = still0_start + 1.6;
     let th_hs = p.heel_strike_pitch_rad;
     let th_to = p.toe_off_pitch_rad;
     let mut heel_strikes = Vec::new();
@@ -472,7 +473,7 @@ pub fn walking_trial(
         let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw[k]);
         if k + 1 == n {
             // Final stance: stand until the end.
-            t_end = mid_start + 5.0;
+            t_end = mid_start + 2.6;
             mid[k] = 0.5 * (mid_start + t_end);
             tl.push(f64::INFINITY, Motion::Still(pose_k));
             break;
@@ -577,7 +578,8 @@ pub fn session_plan(p: &Participant, seed: u64, protocol: Protocol, ten_minute: 
     let mut r = Rng::fork(seed, &[2, p.index as u64]);
     let mut out = Vec::new();
     let (static_s, cycles, passes, mixed) = match protocol {
-        Protocol::Thesis => (8.0, 7, 8, WalkLength::Mixed { duration_s: 600.0, switch_s: (180.0, 210.0) }),
+        // The 10-minute trial: the whole file lasts about 600 s (walking ≈ 590 s after the sync).
+        Protocol::Thesis => (8.0, 7, 8, WalkLength::Mixed { duration_s: 590.0 - t_lift, switch_s: (180.0, 210.0) }),
         Protocol::Short => (5.0, 3, 2, WalkLength::Mixed { duration_s: 70.0, switch_s: (20.0, 25.0) }),
     };
     out.push(static_trial(p, &mut r, static_s));

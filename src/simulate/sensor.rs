@@ -73,8 +73,8 @@ pub fn disturbance_lab(p: &Vector3<f64>, strength: f64) -> Vector3<f64> {
         return Vector3::zeros();
     }
     let sources = [
-        (Vector3::new(0.6, PASS_Y_MAX_M + 1.1, -0.15), Vector3::new(0.3, 0.0, -1.0) * 0.035),
-        (Vector3::new(-1.2, PASS_Y_MIN_M - 1.0, -0.15), Vector3::new(-0.5, 0.4, -0.8) * 0.035),
+        (Vector3::new(1.6, PASS_Y_MAX_M + 1.1, -0.15), Vector3::new(0.3, 0.0, -1.0) * 0.035),
+        (Vector3::new(-0.2, PASS_Y_MIN_M - 1.0, -0.15), Vector3::new(-0.5, 0.4, -0.8) * 0.035),
     ];
     let mut b = Vector3::zeros();
     for (pos, m) in sources {
@@ -287,7 +287,8 @@ pub fn simulate_mocap(plan: &TrialPlan, setup: &ImuSetup<'_>, offset_s: f64, rng
         drift0_rad: setup.drift0_rad,
         drift_rate_radps: setup.drift_rate_radps,
     };
-    let mut foot: Vec<(String, Vector3<f64>)> = p.markers.walking.clone();
+    let mut foot: Vec<(String, Vector3<f64>)> =
+        p.markers.walking.iter().filter(|(n, _)| n != "FM2" || plan.kind == TrialKind::Static).cloned().collect();
     if plan.kind == TrialKind::Static {
         foot.push(("FMM".to_string(), p.markers.fmm));
     }

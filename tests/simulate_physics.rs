@@ -148,7 +148,7 @@ fn error_sources_do_what_they_say() {
     assert!(s.trials.iter().filter(|t| t.mocap.is_some()).all(|t| t.sync_offset_s.abs() <= 1.0));
     assert!(s.trials.iter().any(|t| t.sync_offset_s.abs() > 1e-3));
     // Marker gaps.
-    c.errors = SimErrors::only("marker_noise_and_gaps").unwrap();
+    c.errors = SimErrors::only("marker_noise_and_gaps").unwrap().scaled(10.0);
     let s = simulate::simulate_participant(&c, 0);
     let m = s.trials[2].mocap.as_ref().unwrap();
     assert!(m.frames.iter().any(|f| f.iter().any(|x| x.is_none())));

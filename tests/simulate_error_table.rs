@@ -1,0 +1,118 @@
+//! `cargo test --no-default-features --test simulate_error_table -- --ignored --nocapture` prints the
+//! table in docs/simulator.md: each error source alone (realistic magnitude), its effect on both methods
+//! with the optical and the dynamic calibration, on straight strides inside the walkway.
+
+use fpalab::calibration::{self, SensorToFoot};
+use fpalab::estimate;
+use fpalab::params::{Method, Params};
+use fpalab::signal;
+use fpalab::simulate::{
+    self, errors::SOURCES, protocol::TrialKind, DvFrame, Protocol, SessionSim, SimConfig, SimErrors, TenMinute,
+};
+use nalgebra::Vector3;
+
+/// Optical calibration from the static trial's simulated markers (means over the trial), as
+/// `analysis::load_calibration_data` does from the TSV file.
+fn optical(s: &SessionSim) -> SensorToFoot {
+    let st = s.trials.iter().find(|t| t.plan.kind == TrialKind::Static).unwrap();
+    let m = st.mocap.as_ref().unwrap();
+    let mean = |name: &str| -> Vector3<f64> {
+        let j = m.names.iter().position(|n| n == name).unwrap();
+        let mut acc = Vector3::zeros();
+        let mut c = 0.0;
+        for f in &m.frames {
+            if let Some(p) = f[j] {
+                acc += Vector3::new(p[0], p[1], p[2]) * 1e-3;
+                c += 1.0;
+            }
+        }
+        acc / c
+    };
+    let mut in_s = Vec::new();
+    let mut in_lab = Vec::new();
+    for (n, c) in simulate::sensor::CLUSTER_S_MM {
+        in_s.push(Vector3::new(c[0], c[1], c[2]));
+        in_lab.push(mean(n));
+    }
+    let (fm1, fm5) = (mean("FM1"), mean("FM5"));
+    let (a, b) = fpalab::mocap::fmv_weights(&fm1, &fm5, &mean("FMM"));
+    let fmv = fpalab::mocap::fmv(&fm1, &fm5, a, b);
+    calibration::optical(&in_s, &in_lab, &mean("HEE"), &fmv).unwrap()
+}
+
+fn signals(s: &SessionSim, name: &str) -> signal::InertialSignals {
+    let t = s.trials.iter().find(|t| t.plan.name == name).unwrap();
+    signal::inertial::from_recording(&simulate::to_recording(&t.imu)).unwrap()
+}
+
+fn dynamic(s: &SessionSim, walking: &signal::InertialSignals, params: &Params) -> SensorToFoot {
+    let st = signals(s, "STATIC");
+    let dy = signals(s, "DYNAMIC");
+    let c = calibration::dynamic(&st.acc_s_mps2, &dy.gyr_s_radps).unwrap();
+    estimate::resolve_forward(walking, &c, s.participant.side, params).unwrap()
+}
+
+fn run(errors: SimErrors) -> [(f64, f64, usize); 4] {
+    let cfg = SimConfig {
+        participants: 4,
+        seed: 21,
+        protocol: Protocol::Thesis,
+        errors,
+        ten_minute: TenMinute::None,
+        dv_frame: DvFrame::Start,
+    };
+    let params = Params { method: Method::Both, ..Default::default() };
+    let lab = fpalab::model::LabSettings::default();
+    let inside = |y: f64| y >= lab.walkway_min_m && y <= lab.walkway_max_m;
+    // [optical traj, optical pdp, dynamic traj, dynamic pdp]: (mean, MAE, n)
+    let mut acc: [Vec<f64>; 4] = Default::default();
+    for i in 0..cfg.participants {
+        let s = simulate::simulate_participant(&cfg, i);
+        let oc = optical(&s);
+        for trial in ["NW", "TI", "TO"] {
+            let sig = signals(&s, trial);
+            let dc = dynamic(&s, &sig, &params);
+            let t = s.trials.iter().find(|t| t.plan.name == trial).unwrap();
+            for (ci, cal) in [(0usize, &oc), (2, &dc)] {
+                let e = estimate::run(&sig, cal, s.participant.side, &params).unwrap();
+                for (k, st) in t.plan.strides.iter().enumerate().filter(|(_, st)| !st.turning) {
+                    let y_end = t.plan.strides.get(k + 1).map(|n| n.heel_start_m.y).unwrap_or(f64::NAN);
+                    if !(inside(st.heel_start_m.y) && inside(y_end)) {
+                        continue;
+                    }
+                    if let Some(x) =
+                        e.strides.iter().find(|x| (x.t_start_s - st.t_start_s).abs() < 0.3 && x.flags.is_empty())
+                    {
+                        if let Some(f) = x.fpa_traj_deg {
+                            acc[ci].push(f - st.fpa_deg);
+                        }
+                        if let Some(f) = x.fpa_pdp_deg {
+                            acc[ci + 1].push(f - st.fpa_deg);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    acc.map(|v| {
+        let n = v.len().max(1) as f64;
+        (v.iter().sum::<f64>() / n, v.iter().map(|x| x.abs()).sum::<f64>() / n, v.len())
+    })
+}
+
+#[test]
+#[ignore = "prints the docs/simulator.md table (about a minute)"]
+fn error_source_table() {
+    println!("| error source (alone) | strides | traj optical mean / MAE | PDP optical mean / MAE | traj dynamic mean / MAE | PDP dynamic mean / MAE |");
+    println!("|---|---|---|---|---|---|");
+    let mut rows: Vec<(String, SimErrors)> = vec![("none".into(), SimErrors::none())];
+    rows.extend(SOURCES.iter().map(|s| (s.to_string(), SimErrors::only(s).unwrap())));
+    rows.push(("all (realistic)".into(), SimErrors::realistic()));
+    for (name, e) in rows {
+        let r = run(e);
+        println!(
+            "| {name} | {} | {:+.2}° / {:.2}° | {:+.2}° / {:.2}° | {:+.2}° / {:.2}° | {:+.2}° / {:.2}° |",
+            r[0].2, r[0].0, r[0].1, r[1].0, r[1].1, r[2].0, r[2].1, r[3].0, r[3].1
+        );
+    }
+}

@@ -1,0 +1,130 @@
+//! The simulator's files through the real readers: the DOT CSV and QTM TSV read back to what was
+//! simulated, the manifest loads, `analysis::analyze_trial` on the written session recovers the truth,
+//! and `sample_sessions/` is byte-identical to a fresh run of the command in its README.
+
+use fpalab::analysis;
+use fpalab::io::{self, Loaded};
+use fpalab::params::{CalibrationMode, Method, Params};
+use fpalab::simulate::{self, DvFrame, Protocol, SimConfig, SimErrors, TenMinute};
+use std::path::Path;
+
+fn read_truth(path: &Path) -> Vec<(f64, f64, f64, bool, bool)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut rdr = csv::ReaderBuilder::new().comment(Some(b'#')).from_reader(text.as_bytes());
+    let h = rdr.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let (ts, f, fs, tu, w) =
+        (col("t_start_s"), col("fpa_deg"), col("fpa_sensor_deg"), col("turning"), col("in_walkway"));
+    rdr.records()
+        .map(|r| {
+            let r = r.unwrap();
+            (r[ts].parse().unwrap(), r[f].parse().unwrap(), r[fs].parse().unwrap(), &r[tu] == "true", &r[w] == "true")
+        })
+        .collect()
+}
+
+#[test]
+fn written_files_read_back_and_analyse_to_the_truth() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = SimConfig {
+        participants: 2,
+        seed: 3,
+        protocol: Protocol::Short,
+        errors: SimErrors::none(),
+        ten_minute: TenMinute::First,
+        dv_frame: DvFrame::Start,
+    };
+    simulate::write_cohort(dir.path(), &cfg, false, &|| {}).unwrap();
+    // Refuses to overwrite.
+    let again = simulate::write_cohort(dir.path(), &cfg, false, &|| {}).unwrap_err().to_string();
+    assert!(again.contains("exist already"), "{again}");
+    // The DOT file reads back to the in-memory recording.
+    let s = simulate::simulate_participant(&cfg, 0);
+    let nw = s.trials.iter().find(|t| t.plan.name == "NW").unwrap();
+    let rec = io::read_imu(&dir.path().join("P01/nw.csv")).unwrap();
+    let mem = simulate::to_recording(&nw.imu);
+    assert_eq!(rec.len(), mem.len());
+    assert!((rec.sample_rate_hz - mem.sample_rate_hz).abs() < 1e-6, "{} vs {}", rec.sample_rate_hz, mem.sample_rate_hz);
+    for i in [0, rec.len() / 2, rec.len() - 1] {
+        assert!((rec.time_s[i] - mem.time_s[i]).abs() < 1e-9);
+        let (a, b) = (rec.dv_mps.as_ref().unwrap()[i], mem.dv_mps.as_ref().unwrap()[i]);
+        assert!((a - b).norm() < 1e-6);
+        assert!(rec.quat_ls.as_ref().unwrap()[i].angle_to(&mem.quat_ls.as_ref().unwrap()[i]) < 1e-5);
+    }
+    let mo = io::read_mocap(&dir.path().join("P01/nw.tsv")).unwrap();
+    assert!((mo.rate_hz - 100.0).abs() < 1e-9);
+    assert!(mo.marker("HEE").is_some() && mo.marker("CL4").is_some());
+    // The cohort loads and the analysis recovers the truth (optical and dynamic calibration).
+    let Loaded::Cohort(cohort) = io::load_path(dir.path()).unwrap() else { panic!("not a cohort") };
+    assert_eq!(cohort.sessions.len(), 2);
+    for session in &cohort.sessions {
+        let data = analysis::load_calibration_data(session).unwrap();
+        for mode in [CalibrationMode::Optical, CalibrationMode::Dynamic] {
+            let params = Params { calibration: mode, method: Method::Both, ..Default::default() };
+            for trial in &session.trials {
+                let a = analysis::analyze_trial(session, trial, &data, &params).unwrap();
+                let truth = read_truth(&session.root().join("truth").join(format!("{}.csv", trial.name)));
+                let mut n = 0;
+                for (t0, fpa, fpa_s, turning, _) in truth.iter().filter(|t| !t.3) {
+                    let _ = turning;
+                    let st = a.estimate.strides.iter().find(|x| (x.t_start_s - t0).abs() < 0.3).expect("stride found");
+                    let f = st.fpa_traj_deg.unwrap();
+                    assert!(
+                        (f - fpa_s).abs() < 0.05,
+                        "{} {} {:?}: {f} vs sensor-path truth {fpa_s}",
+                        session.participant,
+                        trial.name,
+                        mode
+                    );
+                    assert!((f - fpa).abs() < 1.0, "{f} vs {fpa}");
+                    n += 1;
+                }
+                assert!(n >= 3, "{}: {n} straight strides", trial.name);
+            }
+        }
+    }
+}
+
+/// The exact command in `sample_sessions/README.md`.
+fn sample_config() -> SimConfig {
+    SimConfig {
+        participants: 3,
+        seed: 1,
+        protocol: Protocol::Thesis,
+        errors: SimErrors::realistic(),
+        ten_minute: TenMinute::First,
+        dv_frame: DvFrame::Start,
+    }
+}
+
+#[test]
+fn sample_sessions_regenerate_byte_identical_and_load() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    assert!(readme.contains("fpalab simulate sample_sessions --participants 3 --seed 1 --protocol thesis --errors realistic --ten-minute first"));
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = sample_config();
+    simulate::write_cohort(dir.path(), &cfg, false, &|| {}).unwrap();
+    let files = simulate::planned_files(&cfg);
+    let mut total = 0u64;
+    for rel in &files {
+        let fresh = std::fs::read(dir.path().join(rel)).unwrap();
+        let committed = std::fs::read(root.join(rel)).unwrap_or_else(|e| panic!("{}: {e}", rel.display()));
+        assert!(fresh == committed, "{} differs from a fresh simulation", rel.display());
+        total += committed.len() as u64;
+    }
+    assert!(total < 30_000_000, "sample_sessions is {total} bytes");
+    let Loaded::Cohort(c) = io::load_path(&root).unwrap() else { panic!("sample_sessions is not a cohort") };
+    assert_eq!(c.sessions.len(), 3);
+    assert!(c.sessions.iter().any(|s| s.side == fpalab::model::Side::Left));
+    assert!(c.sessions.iter().any(|s| s.trials.iter().any(|t| t.condition == fpalab::model::Condition::Mixed)));
+}
+
+/// Regenerates `sample_sessions/` in place (run after changing the simulator):
+/// `cargo test --no-default-features --test simulate_files -- --ignored write_sample_sessions`.
+#[test]
+#[ignore = "writes sample_sessions/ in the source tree"]
+fn write_sample_sessions() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions");
+    simulate::write_cohort(&root, &sample_config(), true, &|| {}).unwrap();
+}

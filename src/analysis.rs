@@ -142,10 +142,44 @@ pub fn analyze_trial(session: &Session, trial: &TrialSpec, data: &CalibrationDat
 /// Analyse a single IMU file without a manifest. Calibration: `none` as asked; `fixture` and
 /// `dynamic` fall back to a fixture calibration from the first still second of the file (yaw 0),
 /// with a warning; `optical` is an error.
+///
+/// A file without an orientation output (raw acc + gyr), or with `params.orientation.source` set to
+/// `strapdown` or `vqf`, goes through [`analyze_raw`].
 pub fn analyze_file(path: &Path, side: Side, params: &Params) -> Result<TrialAnalysis> {
-    let recording = io::read_imu(path)?;
+    analyze_recording(path, io::read_imu(path)?, side, params)
+}
+
+/// As [`analyze_file`], on a recording already read (e.g. with an `io::generic` preset).
+pub fn analyze_recording(path: &Path, recording: ImuRecording, side: Side, params: &Params) -> Result<TrialAnalysis> {
+    use crate::params::OrientationSource;
+    let own_orientation = matches!(params.orientation.source, OrientationSource::Strapdown | OrientationSource::Vqf);
+    if recording.quat_ls.is_none() || own_orientation {
+        return analyze_raw(path, recording, side, params);
+    }
     let signals = signal::inertial::from_recording(&recording)?;
     analyze_signals(path, recording, signals, side, params)
+}
+
+/// A single-file analysis result (no participant, trial named after the file).
+fn single_file_analysis(
+    path: &Path,
+    recording: ImuRecording,
+    signals: InertialSignals,
+    estimate: Estimate,
+    side: Side,
+    warnings: Vec<String>,
+) -> TrialAnalysis {
+    TrialAnalysis {
+        participant: String::new(),
+        trial: path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+        condition: Condition::Natural,
+        side,
+        imu_path: path.to_path_buf(),
+        recording,
+        signals,
+        estimate,
+        warnings,
+    }
 }
 
 /// As [`analyze_file`], on signals already read.
@@ -182,18 +216,7 @@ pub fn analyze_signals(
         }
     };
     let estimate = estimate::run(&signals, &cal, side, params)?;
-    let trial = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    Ok(TrialAnalysis {
-        participant: String::new(),
-        trial,
-        condition: Condition::Natural,
-        side,
-        imu_path: path.to_path_buf(),
-        recording,
-        signals,
-        estimate,
-        warnings,
-    })
+    Ok(single_file_analysis(path, recording, signals, estimate, side, warnings))
 }
 
 /// Analyse a raw IMU recording (acc + gyr, no or untrusted orientation; issue 7). The orientation comes
@@ -225,18 +248,7 @@ pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Pa
         }
     };
     let estimate = estimate::run(&raw.signals, &cal, side, params)?;
-    let trial = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    Ok(TrialAnalysis {
-        participant: String::new(),
-        trial,
-        condition: Condition::Natural,
-        side,
-        imu_path: path.to_path_buf(),
-        recording: raw.recording,
-        signals: raw.signals,
-        estimate,
-        warnings,
-    })
+    Ok(single_file_analysis(path, raw.recording, raw.signals, estimate, side, warnings))
 }
 
 /// Analyse a raw IMU CSV in one call (issue 7): the layout from the preset named `preset`

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 /// one `session.toml` each) or a single IMU file (then give --side). Writes one row per stride to --out as
 /// tidy CSV (parameters in `#` comment lines), or prints a table and a summary.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Examples:\n  fpalab analyze sample_sessions/P01 --trial NW\n  fpalab analyze sample_sessions --out strides.csv\n  fpalab analyze recording.csv --side left --calibration none")]
+#[command(after_help = "Examples:\n  fpalab analyze sample_sessions/P01 --trial NW\n  fpalab analyze sample_sessions --out strides.csv\n  fpalab analyze recording.csv --side left --calibration none\n  fpalab analyze tests/data/gaitmap/imu_sample.csv --preset gaitmap-left\n  fpalab analyze tests/data/xio/short_walk.csv --preset xio --side right")]
 pub struct Args {
     /// Session folder, session.toml, cohort folder or IMU file.
     pub path: PathBuf,
@@ -39,6 +39,23 @@ pub struct Args {
     /// Overwrite --out if it exists.
     #[arg(long)]
     pub force: bool,
+    /// Column layout of a raw IMU CSV (single file only): gaitmap-left, gaitmap-right, xio.
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Orientation source: auto (the file's, else strapdown), vendor, strapdown, vqf.
+    #[arg(long, value_parser = parse_orientation)]
+    pub orientation: Option<crate::params::OrientationSource>,
+}
+
+fn parse_orientation(s: &str) -> Result<crate::params::OrientationSource, String> {
+    use crate::params::OrientationSource as O;
+    match s.to_ascii_lowercase().as_str() {
+        "auto" => Ok(O::Auto),
+        "vendor" => Ok(O::Vendor),
+        "strapdown" => Ok(O::Strapdown),
+        "vqf" => Ok(O::Vqf),
+        o => Err(format!("orientation must be auto | vendor | strapdown | vqf, got `{o}`")),
+    }
 }
 
 fn parse_cal(s: &str) -> Result<CalibrationMode, String> {
@@ -140,13 +157,24 @@ pub fn analyze_sessions(sessions: &[Session], trial: Option<&str>, side: Option<
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let params = load_params(args.params.as_deref(), args.calibration, args.method)?;
+    let mut params = load_params(args.params.as_deref(), args.calibration, args.method)?;
+    if let Some(o) = args.orientation {
+        params.orientation.source = o;
+    }
     let trials = match resolve(&args.path)? {
         Target::Sessions(sessions) => analyze_sessions(&sessions, args.trial.as_deref(), args.side, &params)?,
         Target::ImuFile(f) => {
-            let side = args.side.with_context(|| format!("{}: a single IMU file needs --side left|right", f.display()))?;
+            let preset = args.preset.as_deref().map(crate::io::generic::Preset::from_name).transpose()?;
+            let side = args
+                .side
+                .or(preset.and_then(|p| p.side()))
+                .with_context(|| format!("{}: a single IMU file needs --side left|right", f.display()))?;
             // Without calibration trials, fixture/dynamic level the sensor from its first still second.
-            vec![analysis::analyze_file(&f, side, &params)?]
+            let rec = match preset {
+                Some(p) => crate::io::generic::read_with_preset(&f, p)?,
+                None => crate::io::read_imu(&f)?,
+            };
+            vec![analysis::analyze_recording(&f, rec, side, &params)?]
         }
     };
     let refs: Vec<&TrialAnalysis> = trials.iter().collect();

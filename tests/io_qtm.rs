@@ -131,3 +131,13 @@ fn truncated_by_frame_count() {
         other => panic!("{other}"),
     }
 }
+
+#[test]
+fn headerless_rows_starting_with_na_are_data() {
+    let s = "NA\tNA\tNA\t1\t2\t3\n4\t5\t6\t7\t8\t9\n";
+    let opts = qtm::QtmOptions { marker_names: Some(vec!["A".into(), "B".into()]), rate_hz: Some(100.0) };
+    let r = qtm::parse(Path::new("t.tsv"), s.as_bytes(), &opts).unwrap();
+    assert_eq!(r.len(), 2);
+    assert_eq!(r.markers[0].positions_m[0], None);
+    assert_eq!(r.markers[1].positions_m[0].unwrap().z, 0.003);
+}

@@ -155,8 +155,8 @@ fn parse_params(rd: &Rd, start: usize, n_blocks: usize) -> Result<Params> {
             for k in 0..nd {
                 dims.push(rd.u8(off_at + 4 + k)? as usize);
             }
-            let count: usize = dims.iter().product::<usize>().max(if nd == 0 { 1 } else { 0 });
-            let len = count * ty.unsigned_abs() as usize;
+            let count: usize = if nd == 0 { 1 } else { dims.iter().fold(1usize, |a, &d| a.saturating_mul(d)) };
+            let len = count.saturating_mul(ty.unsigned_abs() as usize);
             let data_at = off_at + 4 + nd;
             rd.bytes(data_at, len)
                 .map_err(|_| rd.err(data_at, format!("parameter {name}: data runs past the end of the file")))?;
@@ -277,6 +277,9 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
         Some(v) => (v as i64 as i16 as u16) as usize,
         None => h_points,
     };
+    if n_points > 65535 {
+        return Err(Error::file(path, format!("POINT:USED: {n_points} points is not a valid count (at most 65535)")));
+    }
     let scale = param_first(&rd, &params, "POINT", "SCALE")?.unwrap_or(h_scale);
     let rate = param_first(&rd, &params, "POINT", "RATE")?.filter(|r| r.is_finite() && *r > 0.0).unwrap_or(h_rate);
     if !(rate.is_finite() && rate > 0.0) {
@@ -287,8 +290,11 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
         Some(v) if v < 0.0 => (v as i64 as i16 as u16) as usize,
         _ => h_data_start,
     };
-    if data_start < 2 {
-        return Err(Error::file(path, format!("byte 16: data start block {data_start} is not after the header")));
+    if !(2..=65535).contains(&data_start) {
+        return Err(Error::file(
+            path,
+            format!("byte 16: data start block {data_start} is not a block after the header (expected 2..=65535)"),
+        ));
     }
     let n_frames_header = if h_last >= h_first { h_last - h_first + 1 } else { 0 };
     let n_frames = match param_first(&rd, &params, "POINT", "FRAMES")? {
@@ -298,6 +304,9 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
     };
     if n_frames == 0 {
         return Err(Error::file(path, "the file holds no frames (first frame after last frame)"));
+    }
+    if n_points == 0 {
+        return Err(Error::file(path, "POINT:USED is 0: the file holds no marker trajectories"));
     }
     let float = scale < 0.0;
     let word = if float { 4 } else { 2 };
@@ -374,7 +383,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
     }
 
     let first_frame = match param_first(&rd, &params, "TRIAL", "ACTUAL_START_FIELD")? {
-        Some(v) if v >= 1.0 && h_first <= 1 => v as usize,
+        Some(v) if (1.0..1e9).contains(&v) && h_first <= 1 => v as usize,
         _ => h_first.max(1),
     };
     let events = read_events(&rd, &params, rate)?;
@@ -438,7 +447,7 @@ fn read_events(rd: &Rd, params: &Params, rate: f64) -> Result<Vec<MocapEvent>> {
                 Some(c) if !c.is_empty() => format!("{c} {label}"),
                 _ => label,
             };
-            out.push(MocapEvent { label, time_s: t, frame: Some((t * rate).round() as i64 + 1) });
+            out.push(MocapEvent { label, time_s: t, frame: Some(((t * rate).round() as i64).saturating_add(1)) });
         }
         return Ok(out);
     }
@@ -454,7 +463,7 @@ fn read_events(rd: &Rd, params: &Params, rate: f64) -> Result<Vec<MocapEvent>> {
                 out.push(MocapEvent {
                     label: if l.is_empty() { format!("event{}", k + 1) } else { l },
                     time_s: t,
-                    frame: Some((t * rate).round() as i64 + 1),
+                    frame: Some(((t * rate).round() as i64).saturating_add(1)),
                 });
             }
         }

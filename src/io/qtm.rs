@@ -49,7 +49,9 @@ pub(crate) fn looks_like_qtm(text: &str) -> bool {
 }
 
 fn is_header_key(s: &str) -> bool {
-    !s.is_empty()
+    // `NA` is a missing coordinate in a headerless export, not a key.
+    s != "NA"
+        && !s.is_empty()
         && s.as_bytes()[0].is_ascii_uppercase()
         && s.bytes().all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_')
 }
@@ -462,12 +464,12 @@ pub fn parse(path: &Path, bytes: &[u8], opts: &QtmOptions) -> Result<MocapRecord
     };
 
     rec.rate_hz = rate;
-    rec.time_s = frames.iter().map(|&fr| (fr - 1) as f64 / rate).collect();
+    rec.time_s = frames.iter().map(|&fr| (fr as f64 - 1.0) / rate).collect();
     rec.markers =
         names.into_iter().zip(positions).map(|(name, positions_m)| MarkerTrajectory { name, positions_m }).collect();
     rec.events = raw_events
         .into_iter()
-        .map(|(label, frame, _)| MocapEvent { label, time_s: (frame - 1) as f64 / rate, frame: Some(frame) })
+        .map(|(label, frame, _)| MocapEvent { label, time_s: (frame as f64 - 1.0) / rate, frame: Some(frame) })
         .collect();
     rec.metadata.insert("missing_points".into(), missing_points.to_string());
     let d = &mut rec.source.dialect;

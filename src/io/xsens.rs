@@ -324,7 +324,9 @@ pub(crate) fn parse_body<'a>(
             ticks.push(stf_acc);
         }
         if let Some(i) = pc_idx {
-            let raw = parse_u64(fields[i].1).ok_or_else(|| cell_err(i, "an unsigned integer PacketCounter"))?;
+            let raw = parse_u64(fields[i].1)
+                .filter(|&v| v <= u32::MAX as u64)
+                .ok_or_else(|| cell_err(i, "an unsigned integer PacketCounter (at most 4294967295)"))?;
             if let Some((prev, prev_ln)) = prev_pc {
                 let mut d = raw as i128 - prev as i128;
                 if d <= 0 {

@@ -1,0 +1,8 @@
+//! cargo fuzz target: the mtmanager parser must return Ok or Err on any input, never panic.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+use std::path::Path;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = fpalab::io::mtmanager::parse(Path::new("fuzz.txt"), data);
+});

@@ -237,8 +237,13 @@ pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Pa
             crate::orientation::still_fixture_calibration(&raw.signals, params, 1.0, 0.0)?
         }
         CalibrationMode::Dynamic => {
-            warnings.push("calibration: dynamic from the walking trial (PCA of the swing gyroscope)".into());
-            crate::orientation::walking_pca_calibration(&raw.signals, side, params, 1.0)?
+            // The PCA of the walking gyroscope finds the walking direction, not the foot axis (FPA ≈ 0
+            // whatever the truth), so without a flexion trial fall back to the fixture calibration, as
+            // `analyze_signals` does. `orientation::walking_pca_calibration` stays available.
+            warnings.push(
+                "calibration: dynamic needs a flexion trial; fixture from the first still second, yaw 0".into(),
+            );
+            crate::orientation::still_fixture_calibration(&raw.signals, params, 1.0, 0.0)?
         }
         CalibrationMode::Optical => {
             return Err(Error::Other(format!(

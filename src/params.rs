@@ -123,6 +123,11 @@ pub struct StanceParams {
     pub merge_gap_s: f64,
     /// A stride whose duration is outside `[1/ratio, ratio] ×` the median of its neighbours is flagged. Default 1.5.
     pub stride_duration_ratio: f64,
+    /// If > 0: a stride starts at its mid-stance midpoint but at most this long before that stance ends,
+    /// and ends at most this long after the next stance begins, s, so standing periods (seconds long) are
+    /// not integrated (useful for raw IMUs whose bias drifts, e.g. 0.5). Default 0 = off: strides run
+    /// midpoint to midpoint, as in the thesis, so `t_start_s` is always the mid-stance midpoint.
+    pub max_stance_lead_s: f64,
 }
 
 impl Default for StanceParams {
@@ -136,6 +141,7 @@ impl Default for StanceParams {
             min_duration_s: 0.167,
             merge_gap_s: 0.1,
             stride_duration_ratio: 1.5,
+            max_stance_lead_s: 0.0,
         }
     }
 }
@@ -291,6 +297,8 @@ pub struct SampleCounts {
     pub merge_gap: usize,
     /// Hanning window length, samples (odd, ≥ 1).
     pub hanning_len: usize,
+    /// Maximum stride lead into a stance, samples (`usize::MAX / 4` when off).
+    pub max_stance_lead: usize,
 }
 
 impl Params {
@@ -327,6 +335,7 @@ impl Params {
         )?;
         check(s.merge_gap_s >= 0.0, "stance.merge_gap_s", s.merge_gap_s, "expected ≥ 0 s")?;
         check(s.stride_duration_ratio > 1.0, "stance.stride_duration_ratio", s.stride_duration_ratio, "expected > 1")?;
+        check(s.max_stance_lead_s >= 0.0, "stance.max_stance_lead_s", s.max_stance_lead_s, "expected ≥ 0 s (0 = off)")?;
         check(
             self.pdp.hanning_span_s > 0.0 && self.pdp.hanning_span_s <= 5.0,
             "pdp.hanning_span_s",
@@ -378,6 +387,11 @@ impl Params {
             min_stance: n(self.stance.min_duration_s).max(1),
             merge_gap: n(self.stance.merge_gap_s),
             hanning_len,
+            max_stance_lead: if self.stance.max_stance_lead_s > 0.0 {
+                n(self.stance.max_stance_lead_s).max(1)
+            } else {
+                usize::MAX / 4
+            },
         }
     }
 
@@ -453,6 +467,9 @@ min_duration_s = 0.167
 merge_gap_s = 0.1
 # Flag strides longer or shorter than this factor times the median of their neighbours
 stride_duration_ratio = 1.5
+# If > 0, a stride starts at most this long before its mid-stance ends (and ends at most this long
+# after the next one begins), s, so standing periods are not integrated; 0 = midpoint to midpoint
+max_stance_lead_s = 0.0
 
 [pdp]
 # Hanning smoothing window span, s

@@ -172,3 +172,20 @@ fn long_stride_is_flagged() {
     assert_eq!(e.strides.len(), w.strides - 1);
     assert!(e.strides.iter().any(|s| s.flags.contains(&estimate::StrideFlag::Long)));
 }
+
+#[test]
+fn standing_periods_can_be_kept_out_of_strides() {
+    // A 6 s standing start: by default the first stride starts at its midpoint (3 s); with
+    // max_stance_lead_s = 0.5 it starts 0.5 s before the foot leaves the ground, with the same FPA.
+    let w = Walk { first_stance_s: 6.0, fpa_deg: 12.0, ..Walk::default() };
+    let sig = w.signals();
+    let mut p = Params::default();
+    let a = estimate::run(&sig, &cal(w.r_fs), w.side, &p).unwrap();
+    p.stance.max_stance_lead_s = 0.5;
+    let b = estimate::run(&sig, &cal(w.r_fs), w.side, &p).unwrap();
+    assert_eq!(a.strides.len(), b.strides.len());
+    assert!((a.strides[0].t_start_s - 3.0).abs() < 0.05, "{}", a.strides[0].t_start_s);
+    assert!((b.strides[0].t_start_s - 5.5).abs() < 0.05, "{}", b.strides[0].t_start_s);
+    assert!((b.strides[0].fpa_traj_deg.unwrap() - 12.0).abs() < 0.1);
+    assert_eq!(a.strides[1].start, b.strides[1].start);
+}

@@ -104,14 +104,15 @@ fn both_feet_toe_out_positive() {
     assert!(l.traj.imu_mean_deg > 3.0 && r.traj.imu_mean_deg > 3.0, "{} {}", l.traj.imu_mean_deg, r.traj.imu_mean_deg);
 }
 
-/// The dynamic calibration on walking alone (PCA of the swing gyroscope) finds the walking direction, not
-/// the foot axis: its FPA is near 0 for both feet whatever the true FPA (documented in docs/realdata.md);
-/// the stride-to-stride variation is the same as with the fixture calibration.
+/// Without a flexion trial, `dynamic` falls back to the fixture calibration (as for DOT files): the PCA of
+/// the walking gyroscope would find the walking direction, not the foot axis, and give FPA ≈ 0 whatever
+/// the truth (see docs/realdata.md).
 #[test]
-fn walking_pca_removes_the_mean_fpa() {
-    let r = run(Preset::GaitmapRight, 0.0, CalibrationMode::Dynamic, SD);
-    assert!(r.traj.imu_mean_deg.abs() < 5.0, "{}", r.traj.imu_mean_deg);
-    assert!(r.traj.sd_deg < 1.4, "{}", r.traj.sd_deg);
+fn dynamic_without_flexion_trial_falls_back_to_fixture() {
+    let d = run(Preset::GaitmapRight, 0.0, CalibrationMode::Dynamic, SD);
+    let f = run(Preset::GaitmapRight, 0.0, FIX, SD);
+    assert!((d.traj.imu_mean_deg - f.traj.imu_mean_deg).abs() < 1e-9, "{} vs {}", d.traj.imu_mean_deg, f.traj.imu_mean_deg);
+    assert!(d.traj.imu_mean_deg > 3.0, "{}", d.traj.imu_mean_deg);
 }
 
 /// One call per file, as `fpalab analyze FILE --preset NAME --side SIDE` will make it.

@@ -164,7 +164,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let trials = match resolve(&args.path)? {
         Target::Sessions(sessions) => analyze_sessions(&sessions, args.trial.as_deref(), args.side, &params)?,
         Target::ImuFile(f) => {
-            let preset = args.preset.as_deref().map(crate::io::generic::Preset::from_name).transpose()?;
+            let preset = match args.preset.as_deref() {
+                Some(name) => Some(crate::io::generic::Preset::from_name(name)?),
+                None => crate::io::generic::detect_preset(&f, args.side),
+            };
             let side = args
                 .side
                 .or(preset.and_then(|p| p.side()))

@@ -60,9 +60,11 @@ pub fn flags_to_string(flags: &[StrideFlag]) -> String {
 pub struct Stride {
     /// 0-based stride number in the trial.
     pub index: usize,
-    /// First sample (midpoint of the mid-stance that starts it).
+    /// First sample: midpoint of the mid-stance that starts it (at most `stance.max_stance_lead_s`
+    /// before that stance ends).
     pub start: usize,
-    /// Last sample (midpoint of the next mid-stance), inclusive.
+    /// Last sample, inclusive: midpoint of the next mid-stance (at most `stance.max_stance_lead_s` after
+    /// it begins). Equals the next stride's `start` unless that stance is a long standing period.
     pub end: usize,
     /// Stride start, s since the first sample of the IMU file.
     pub t_start_s: f64,

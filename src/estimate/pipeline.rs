@@ -60,15 +60,21 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     let mut scratch = std::mem::take(&mut out.scratch);
     let g = params.trajectory.gravity_mps2;
     let dt = 1.0 / rate;
-    let psi_first = stances.first().map(|s| heading_at(s.mid)).unwrap_or(0.0);
+    let psi_first = stances.first().map(|s| heading_at(s.mid.max(s.end.saturating_sub(counts.max_stance_lead)))).unwrap_or(0.0);
     let mut durations = std::mem::take(&mut scratch.durations);
     durations.clear();
-    durations.extend(stances.windows(2).map(|w| sig.time_s[w[1].mid] - sig.time_s[w[0].mid]));
+    durations.extend(stances.windows(2).map(|w| {
+        let a = w[0].mid.max(w[0].end.saturating_sub(counts.max_stance_lead));
+        let b = w[1].mid.min(w[1].start + counts.max_stance_lead);
+        sig.time_s[b] - sig.time_s[a]
+    }));
     let sgn = side.sign();
 
     for (k, w) in stances.windows(2).enumerate() {
         let (s0, s1): (&Stance, &Stance) = (&w[0], &w[1]);
-        let (a, b) = (s0.mid, s1.mid);
+        // Mid-stance midpoints, but no more than `max_stance_lead` samples into a (standing) stance.
+        let a = s0.mid.max(s0.end.saturating_sub(counts.max_stance_lead));
+        let b = s1.mid.min(s1.start + counts.max_stance_lead);
         let psi = if params.heading_reset { heading_at(a) } else { psi_first };
         let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
         let base = tr.free_acc_f_mps2.len();

@@ -51,14 +51,28 @@ use crate::signal::filter;
 ///
 /// With an invalid cut-off (≥ half the frame rate) the markers are returned unfiltered.
 pub fn filter_recording(rec: &MocapRecording, params: &Params) -> MocapRecording {
+    filter_markers(rec, params, |_| true)
+}
+
+/// As [`filter_recording`], keeping only the markers for which `keep(name)` is true.
+pub fn filter_markers(rec: &MocapRecording, params: &Params, keep: impl Fn(&str) -> bool) -> MocapRecording {
     let v = &params.validation;
     let Some(tf) = filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, rec.rate_hz) else {
-        return rec.clone();
+        let markers = rec.markers.iter().filter(|m| keep(&m.name)).cloned().collect();
+        return MocapRecording {
+            source: rec.source.clone(),
+            rate_hz: rec.rate_hz,
+            time_s: rec.time_s.clone(),
+            markers,
+            events: rec.events.clone(),
+            metadata: rec.metadata.clone(),
+        };
     };
     let max_fill = (v.max_gap_fill_s * rec.rate_hz).round().max(0.0) as usize;
     let markers = rec
         .markers
         .iter()
+        .filter(|m| keep(&m.name))
         .map(|m| {
             let axis = |k: usize| -> Vec<Option<f64>> {
                 let x: Vec<Option<f64>> = m.positions_m.iter().map(|p| p.map(|p| p[k])).collect();
@@ -77,7 +91,14 @@ pub fn filter_recording(rec: &MocapRecording, params: &Params) -> MocapRecording
             MarkerTrajectory { name: m.name.clone(), positions_m }
         })
         .collect();
-    MocapRecording { markers, ..rec.clone() }
+    MocapRecording {
+        source: rec.source.clone(),
+        rate_hz: rec.rate_hz,
+        time_s: rec.time_s.clone(),
+        markers,
+        events: rec.events.clone(),
+        metadata: rec.metadata.clone(),
+    }
 }
 
 /// FMV weights `(a, b)` from a static mocap trial: from the `between_metatarsals` marker when the

@@ -104,15 +104,20 @@ pub fn lfilter(tf: &TransferFunction, x: &[f64], zi: &[f64]) -> Vec<f64> {
     let n = a.len().max(b.len());
     b.resize(n, 0.0);
     a.resize(n, 0.0);
-    let mut z: Vec<f64> = zi.to_vec();
-    z.resize(n.saturating_sub(1), 0.0);
     let mut y = Vec::with_capacity(x.len());
+    if n < 2 {
+        y.extend(x.iter().map(|v| v * b.first().copied().unwrap_or(0.0)));
+        return y;
+    }
+    let m = n - 1;
+    let mut z: Vec<f64> = zi.to_vec();
+    z.resize(m, 0.0);
     for &xi in x {
-        let yi = b[0] * xi + z.first().copied().unwrap_or(0.0);
-        for j in 0..n.saturating_sub(1) {
-            let next = if j + 1 < n - 1 { z[j + 1] } else { 0.0 };
-            z[j] = b[j + 1] * xi + next - a[j + 1] * yi;
+        let yi = b[0] * xi + z[0];
+        for j in 0..m - 1 {
+            z[j] = b[j + 1] * xi + z[j + 1] - a[j + 1] * yi;
         }
+        z[m - 1] = b[m] * xi - a[m] * yi;
         y.push(yi);
     }
     y

@@ -261,7 +261,13 @@ fn validate_trial(
         }
         Some(path) => {
             let raw = io::read_mocap(path)?;
-            let filtered = mocap::filter_recording(&raw, params);
+            let mk = &session.markers;
+            let filtered = mocap::filter_markers(&raw, params, |n| {
+                n.eq_ignore_ascii_case(&mk.heel)
+                    || mk.first_metatarsal.as_deref().is_some_and(|m| n.eq_ignore_ascii_case(m))
+                    || mk.fifth_metatarsal.as_deref().is_some_and(|m| n.eq_ignore_ascii_case(m))
+                    || mk.sensor_cluster.keys().any(|m| n.eq_ignore_ascii_case(m))
+            });
             match mocap::foot_track(&filtered, &session.markers, fmv_ab) {
                 Err(e) => {
                     report.warnings.push(e);
@@ -280,7 +286,7 @@ fn validate_trial(
                     let stances = mocap::mocap_stances(&track, params);
                     report.n_mocap_stances = stances.len();
                     let turning = mocap::turning_frames(&track, params);
-                    match sync::synchronise(&sig, &track, params, trial.sync_offset_s, sync::imu_time_shift_s(&rec)) {
+                    match sync::synchronise(&sig, &track, params, trial.sync_offset_s, sync::imu_time_shift_s(&sig)) {
                         Err(e) => {
                             report.sync_error = Some(e);
                             matches = strides

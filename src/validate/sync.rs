@@ -211,11 +211,11 @@ pub fn synchronise(
     Ok(out)
 }
 
-/// The time shift [`synchronise`] needs for a recording: `−0.5/rate` when the accelerations come from
-/// velocity increments (no `Acc` columns but `dv`), else 0.
-pub fn imu_time_shift_s(rec: &crate::model::ImuRecording) -> f64 {
-    if rec.acc_s_mps2.is_none() && rec.dv_mps.is_some() && rec.sample_rate_hz > 0.0 {
-        -0.5 / rec.sample_rate_hz
+/// The time shift [`synchronise`] needs for a trial's signals: `−0.5/rate` when the accelerations come
+/// from velocity increments (`InertialSignals::acc_from_increments`), else 0.
+pub fn imu_time_shift_s(sig: &InertialSignals) -> f64 {
+    if sig.acc_from_increments && sig.rate_hz > 0.0 {
+        -0.5 / sig.rate_hz
     } else {
         0.0
     }

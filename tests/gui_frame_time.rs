@@ -1,0 +1,51 @@
+//! Frame time of the workbench with a 10-minute recording loaded, every view in turn, headless.
+//! Run in release: `cargo test --release --test gui_frame_time -- --ignored --nocapture`.
+//! Measures `Workbench::ui` plus egui's layout per frame (no GPU painting, which kittest does not do).
+#![cfg(feature = "gui")]
+
+use egui_kittest::Harness;
+use fpalab::gui::state::{Command, View};
+use fpalab::gui::{load, Persisted, Workbench};
+use std::time::Instant;
+
+#[test]
+#[ignore = "timing; run in release"]
+fn frame_time_ten_minute_session() {
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Demo { duration_s: 600.0 });
+    app.wait_for_background();
+    let n_strides = fpalab::gui::state::stride_count(&app.state);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1600.0, 1000.0))
+        .build_ui_state(|ui, app: &mut Workbench| app.ui(ui), app);
+    h.run_steps(3);
+    println!("10-minute demo: {n_strides} strides, estimator {:.2} ms", h.state().state.results.compute_ms);
+    let frames = 40;
+    let mut worst_view = 0.0f64;
+    for v in View::ALL {
+        h.state_mut().send(Command::SetView(v));
+        h.state_mut().send(Command::Select(Some(n_strides / 2)));
+        h.run_steps(3);
+        let mut times = Vec::with_capacity(frames);
+        for i in 0..frames {
+            // Move the pointer so hover code runs, as when a user looks around.
+            h.hover_at(egui::pos2(700.0 + (i % 20) as f32 * 20.0, 400.0));
+            let t0 = Instant::now();
+            h.step();
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
+        let mean = times.iter().sum::<f64>() / frames as f64;
+        let p95 = times[(frames * 95) / 100 - 1];
+        worst_view = worst_view.max(mean);
+        println!("{:16} mean {mean:6.2} ms  median {:6.2} ms  p95 {p95:6.2} ms", v.label(), times[frames / 2]);
+    }
+    // A parameter change re-runs the estimator within the frame.
+    let t0 = Instant::now();
+    let mut p = h.state().state.params.clone();
+    p.pdp.hanning_span_s = 0.4;
+    h.state_mut().send(Command::SetParams(p));
+    h.step();
+    println!("parameter change + frame: {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
+    println!("worst view mean: {worst_view:.2} ms");
+}

@@ -96,7 +96,45 @@ pub(crate) fn column_of(line: &str, byte: usize) -> usize {
 /// Parse a decimal or scientific number (`4.77E-5`, Java's `1.0E-4`). Accepts `NaN`/`inf` as Rust does.
 #[inline]
 pub(crate) fn parse_f64(s: &str) -> Option<f64> {
-    s.parse::<f64>().ok()
+    fast_decimal(s.as_bytes()).or_else(|| s.parse::<f64>().ok())
+}
+
+/// Fast path for plain decimals (`-1234.567`): with at most 15 significant digits and 15 decimals the
+/// mantissa and the power of ten are exact in f64, so one division gives the correctly rounded value
+/// (the same as `str::parse`). Anything else (exponents, NaN, long digit strings) returns `None`.
+#[inline]
+fn fast_decimal(b: &[u8]) -> Option<f64> {
+    const POW10: [f64; 16] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15];
+    let (neg, digits) = match b.first()? {
+        b'-' => (true, &b[1..]),
+        b'+' => (false, &b[1..]),
+        _ => (false, b),
+    };
+    if digits.is_empty() || digits.len() > 17 {
+        return None;
+    }
+    let mut mant: u64 = 0;
+    let mut n_digits = 0usize;
+    let mut frac: Option<usize> = None;
+    for &c in digits {
+        match c {
+            b'0'..=b'9' => {
+                mant = mant * 10 + (c - b'0') as u64;
+                n_digits += 1;
+                if let Some(f) = frac.as_mut() {
+                    *f += 1;
+                }
+            }
+            b'.' if frac.is_none() => frac = Some(0),
+            _ => return None,
+        }
+    }
+    let f = frac.unwrap_or(0);
+    if n_digits == 0 || n_digits > 15 || f > 15 {
+        return None;
+    }
+    let v = mant as f64 / POW10[f];
+    Some(if neg { -v } else { v })
 }
 
 /// Parse an unsigned integer (leading zeros allowed, as in MT Manager's `00472`).
@@ -161,6 +199,37 @@ mod tests {
         assert_eq!(v, vec![(1, "a"), (2, "b")]);
         let v: Vec<_> = lines("a\nb").collect();
         assert_eq!(v, vec![(1, "a"), (2, "b")]);
+    }
+
+    #[test]
+    fn fast_decimal_matches_std() {
+        for t in [
+            "0",
+            "-0",
+            "1",
+            "-1.5",
+            "1440.857",
+            "0.00833",
+            "-535.172",
+            "4294967295",
+            "0.482713",
+            "-0.706381",
+            "179.99850463867188",
+            "0.00000000000000",
+            "123456789012345",
+            ".5",
+            "5.",
+            "+2.25",
+            "-9.65323448181152",
+        ] {
+            let want: f64 = t.parse().unwrap();
+            let got = parse_f64(t).unwrap();
+            assert_eq!(got.to_bits(), want.to_bits(), "{t}");
+        }
+        for t in ["", "-", ".", "1.2.3", "1e5x", "abc", "--1"] {
+            assert_eq!(parse_f64(t), t.parse::<f64>().ok(), "{t}");
+        }
+        assert_eq!(fast_decimal(b"4.77E-5"), None);
     }
 
     #[test]

@@ -29,7 +29,12 @@ fn bench(c: &mut Criterion) {
     let mut reuse = fpalab::estimate::Estimate::empty();
     g.bench_function("both_reusing_buffers", |b| {
         b.iter(|| {
-            let input = fpalab::estimate::EstimateInput { signals: black_box(&sig), sensor_to_foot: &cal, side: w.side, params: &p };
+            let input = fpalab::estimate::EstimateInput {
+                signals: black_box(&sig),
+                sensor_to_foot: &cal,
+                side: w.side,
+                params: &p,
+            };
             fpalab::estimate::estimate_into(input, &mut reuse).unwrap();
             reuse.strides.len()
         })

@@ -7,7 +7,11 @@ use fpalab::params::{CalibrationMode, Params};
 use std::time::Instant;
 
 fn main() {
-    let w = common::Walk { strides: 545, r_fs: fpalab::calibration::from_angles(0.3, -0.4, 1.0), ..common::Walk::default() };
+    let w = common::Walk {
+        strides: 545,
+        r_fs: fpalab::calibration::from_angles(0.3, -0.4, 1.0),
+        ..common::Walk::default()
+    };
     let sig = w.signals();
     let cal = SensorToFoot { r_fs: w.r_fs, mode: CalibrationMode::Optical, ..SensorToFoot::identity() };
     let p = Params::default();

@@ -121,7 +121,12 @@ pub fn calibrate(
 }
 
 /// Analyse one trial of a session with `params.calibration`.
-pub fn analyze_trial(session: &Session, trial: &TrialSpec, data: &CalibrationData, params: &Params) -> Result<TrialAnalysis> {
+pub fn analyze_trial(
+    session: &Session,
+    trial: &TrialSpec,
+    data: &CalibrationData,
+    params: &Params,
+) -> Result<TrialAnalysis> {
     let recording = io::read_imu(&trial.imu)?;
     let signals = signal::inertial::from_recording(&recording)?;
     let cal = calibrate(params.calibration, data, &signals, session.side, params)?;
@@ -200,7 +205,13 @@ pub fn analyze_signals(
             )))
         }
         _ => {
-            let det = crate::stance::detect(&signals.acc_s_mps2, &signals.gyr_s_radps, &signals.valid, signals.rate_hz, params);
+            let det = crate::stance::detect(
+                &signals.acc_s_mps2,
+                &signals.gyr_s_radps,
+                &signals.valid,
+                signals.rate_hz,
+                params,
+            );
             let need = (signals.rate_hz * 1.0).round() as usize;
             let st = det.stances.iter().find(|s| s.len() >= need).ok_or_else(|| {
                 Error::Other(format!(
@@ -240,9 +251,8 @@ pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Pa
             // The PCA of the walking gyroscope finds the walking direction, not the foot axis (FPA ≈ 0
             // whatever the truth), so without a flexion trial fall back to the fixture calibration, as
             // `analyze_signals` does. `orientation::walking_pca_calibration` stays available.
-            warnings.push(
-                "calibration: dynamic needs a flexion trial; fixture from the first still second, yaw 0".into(),
-            );
+            warnings
+                .push("calibration: dynamic needs a flexion trial; fixture from the first still second, yaw 0".into());
             crate::orientation::still_fixture_calibration(&raw.signals, params, 1.0, 0.0)?
         }
         CalibrationMode::Optical => {

@@ -163,11 +163,7 @@ pub fn dynamic(static_acc_s_mps2: &[Vector3<f64>], flexion_gyr_s_radps: &[Vector
 /// centroids: returns `(R, t, rms)` with `to ≈ R·from + t` and the RMS residual in the inputs' unit.
 pub fn kabsch(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Result<(Rotation3<f64>, Vector3<f64>, f64)> {
     if from.len() != to.len() || from.len() < 3 {
-        return Err(Error::Other(format!(
-            "rigid fit needs ≥ 3 matched points, got {} and {}",
-            from.len(),
-            to.len()
-        )));
+        return Err(Error::Other(format!("rigid fit needs ≥ 3 matched points, got {} and {}", from.len(), to.len())));
     }
     let n = from.len() as f64;
     let cf: Vector3<f64> = from.iter().sum::<Vector3<f64>>() / n;
@@ -268,7 +264,8 @@ mod tests {
     fn kabsch_exact() {
         let r = from_angles(0.3, -0.2, 1.1);
         let t = Vector3::new(1.0, 2.0, 0.1);
-        let pts = vec![Vector3::new(0.025, 0.018, 0.02), Vector3::new(-0.022, 0.02, 0.026), Vector3::new(0.0, -0.026, 0.032)];
+        let pts =
+            vec![Vector3::new(0.025, 0.018, 0.02), Vector3::new(-0.022, 0.02, 0.026), Vector3::new(0.0, -0.026, 0.032)];
         let to: Vec<_> = pts.iter().map(|p| r * p + t).collect();
         let (rr, tt, rms) = kabsch(&pts, &to).unwrap();
         assert!(angle_between(&rr, &r) < 1e-6 && (tt - t).norm() < 1e-9 && rms < 1e-9);
@@ -281,7 +278,8 @@ mod tests {
         let r_lab_f = Rotation3::from_axis_angle(&Vector3::z_axis(), foot_yaw);
         let r_lab_s = r_lab_f * truth;
         let sensor_pos = Vector3::new(1.0, 0.5, 0.08);
-        let cl_mm = vec![Vector3::new(25.0, 18.0, 20.0), Vector3::new(-22.0, 20.0, 26.0), Vector3::new(0.0, -26.0, 32.0)];
+        let cl_mm =
+            vec![Vector3::new(25.0, 18.0, 20.0), Vector3::new(-22.0, 20.0, 26.0), Vector3::new(0.0, -26.0, 32.0)];
         let cl_lab: Vec<_> = cl_mm.iter().map(|p| r_lab_s * (p / 1000.0) + sensor_pos).collect();
         let heel = Vector3::new(0.9, 0.4, 0.03);
         let fmv = heel + r_lab_f * Vector3::new(0.18, 0.0, 0.0) + Vector3::new(0.0, 0.0, -0.01);

@@ -83,9 +83,7 @@ impl std::str::FromStr for Condition {
             "toe-in" | "toein" | "toe_in" => Ok(Condition::ToeIn),
             "toe-out" | "toeout" | "toe_out" => Ok(Condition::ToeOut),
             "mixed" => Ok(Condition::Mixed),
-            other => Err(format!(
-                "condition must be natural | toe-in | toe-out | mixed, got `{other}`"
-            )),
+            other => Err(format!("condition must be natural | toe-in | toe-out | mixed, got `{other}`")),
         }
     }
 }

@@ -361,9 +361,19 @@ impl Params {
         check(v.turn_window_s > 0.0, "validation.turn_window_s", v.turn_window_s, "expected > 0 s")?;
         check(v.turn_pre_exclude_s >= 0.0, "validation.turn_pre_exclude_s", v.turn_pre_exclude_s, "expected ≥ 0 s")?;
         check(v.drift_bin_s > 0.0, "validation.drift_bin_s", v.drift_bin_s, "expected > 0 s")?;
-        check(v.mocap_stance_speed_mps > 0.0, "validation.mocap_stance_speed_mps", v.mocap_stance_speed_mps, "expected > 0 m/s")?;
+        check(
+            v.mocap_stance_speed_mps > 0.0,
+            "validation.mocap_stance_speed_mps",
+            v.mocap_stance_speed_mps,
+            "expected > 0 m/s",
+        )?;
         check(v.mocap_stance_min_s >= 0.0, "validation.mocap_stance_min_s", v.mocap_stance_min_s, "expected ≥ 0 s")?;
-        check(v.sync_threshold_mps2 > 0.0, "validation.sync_threshold_mps2", v.sync_threshold_mps2, "expected > 0 m/s²")?;
+        check(
+            v.sync_threshold_mps2 > 0.0,
+            "validation.sync_threshold_mps2",
+            v.sync_threshold_mps2,
+            "expected > 0 m/s²",
+        )?;
         check(v.sync_search_s > 0.0, "validation.sync_search_s", v.sync_search_s, "expected > 0 s")?;
         check(v.sync_xcorr_window_s >= 0.0, "validation.sync_xcorr_window_s", v.sync_xcorr_window_s, "expected ≥ 0 s")?;
         if let Some([lo, hi]) = v.fpa_range_deg {

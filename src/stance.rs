@@ -61,7 +61,13 @@ impl StanceDetection {
 
 /// Run the detector on specific force (m/s², any frame) and angular rate (rad/s) at `rate_hz`.
 /// Samples with `valid[i] == false` never count as still.
-pub fn detect(acc_mps2: &[Vector3<f64>], gyr_radps: &[Vector3<f64>], valid: &[bool], rate_hz: f64, params: &Params) -> StanceDetection {
+pub fn detect(
+    acc_mps2: &[Vector3<f64>],
+    gyr_radps: &[Vector3<f64>],
+    valid: &[bool],
+    rate_hz: f64,
+    params: &Params,
+) -> StanceDetection {
     let mut d = StanceDetection::default();
     detect_into(acc_mps2, gyr_radps, valid, rate_hz, params, &mut d);
     d

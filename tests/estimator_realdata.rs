@@ -18,7 +18,8 @@ fn every_real_imu_file_estimates_or_says_why_not() {
             continue;
         }
         let rec = io::read_imu(&path).unwrap_or_else(|e| panic!("{e}"));
-        let has_inertial = (rec.dq.is_some() && rec.dv_mps.is_some()) || (rec.acc_s_mps2.is_some() && rec.gyr_s_radps.is_some());
+        let has_inertial =
+            (rec.dq.is_some() && rec.dv_mps.is_some()) || (rec.acc_s_mps2.is_some() && rec.gyr_s_radps.is_some());
         match signal::inertial::from_recording(&rec) {
             Ok(sig) => {
                 assert!(has_inertial && rec.quat_ls.is_some());

@@ -111,7 +111,12 @@ fn both_feet_toe_out_positive() {
 fn dynamic_without_flexion_trial_falls_back_to_fixture() {
     let d = run(Preset::GaitmapRight, 0.0, CalibrationMode::Dynamic, SD);
     let f = run(Preset::GaitmapRight, 0.0, FIX, SD);
-    assert!((d.traj.imu_mean_deg - f.traj.imu_mean_deg).abs() < 1e-9, "{} vs {}", d.traj.imu_mean_deg, f.traj.imu_mean_deg);
+    assert!(
+        (d.traj.imu_mean_deg - f.traj.imu_mean_deg).abs() < 1e-9,
+        "{} vs {}",
+        d.traj.imu_mean_deg,
+        f.traj.imu_mean_deg
+    );
     assert!(d.traj.imu_mean_deg > 3.0, "{}", d.traj.imu_mean_deg);
 }
 

@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 /// one `session.toml` each) or a single IMU file (then give --side). Writes one row per stride to --out as
 /// tidy CSV (parameters in `#` comment lines), or prints a table and a summary.
 #[derive(Debug, clap::Args)]
-#[command(after_help = "Examples:\n  fpalab analyze sample_sessions/P01 --trial NW\n  fpalab analyze sample_sessions --out strides.csv\n  fpalab analyze recording.csv --side left --calibration none\n  fpalab analyze tests/data/gaitmap/imu_sample.csv --preset gaitmap-left\n  fpalab analyze tests/data/xio/short_walk.csv --preset xio --side right")]
+#[command(
+    after_help = "Examples:\n  fpalab analyze sample_sessions/P01 --trial NW\n  fpalab analyze sample_sessions --out strides.csv\n  fpalab analyze recording.csv --side left --calibration none\n  fpalab analyze tests/data/gaitmap/imu_sample.csv --preset gaitmap-left\n  fpalab analyze tests/data/xio/short_walk.csv --preset xio --side right"
+)]
 pub struct Args {
     /// Session folder, session.toml, cohort folder or IMU file.
     pub path: PathBuf,
@@ -98,7 +100,11 @@ pub fn resolve(path: &Path) -> anyhow::Result<Target> {
 }
 
 /// Load the parameter file (or defaults) and apply the command-line overrides.
-pub fn load_params(file: Option<&Path>, calibration: Option<CalibrationMode>, method: Option<Method>) -> anyhow::Result<Params> {
+pub fn load_params(
+    file: Option<&Path>,
+    calibration: Option<CalibrationMode>,
+    method: Option<Method>,
+) -> anyhow::Result<Params> {
     let mut p = match file {
         Some(f) => Params::load(f).map_err(anyhow::Error::msg)?,
         None => Params::default(),
@@ -114,7 +120,12 @@ pub fn load_params(file: Option<&Path>, calibration: Option<CalibrationMode>, me
 }
 
 /// Analyse every selected trial of the sessions (in parallel over sessions).
-pub fn analyze_sessions(sessions: &[Session], trial: Option<&str>, side: Option<Side>, params: &Params) -> anyhow::Result<Vec<TrialAnalysis>> {
+pub fn analyze_sessions(
+    sessions: &[Session],
+    trial: Option<&str>,
+    side: Option<Side>,
+    params: &Params,
+) -> anyhow::Result<Vec<TrialAnalysis>> {
     let bar = (sessions.len() > 1).then(|| crate::export::progress_bar(sessions.len() as u64, "analysing"));
     let results: Vec<anyhow::Result<Vec<TrialAnalysis>>> = sessions
         .par_iter()

@@ -205,7 +205,12 @@ pub fn run(signals: &InertialSignals, sensor_to_foot: &SensorToFoot, side: Side,
 /// in F), the mount is turned by 180° about z. Returns the (possibly turned) calibration.
 ///
 /// This is how the dynamic calibration's PCA axis, which has no sign, is oriented: the foot walks forward.
-pub fn resolve_forward(signals: &InertialSignals, cal: &SensorToFoot, side: Side, params: &Params) -> Result<SensorToFoot> {
+pub fn resolve_forward(
+    signals: &InertialSignals,
+    cal: &SensorToFoot,
+    side: Side,
+    params: &Params,
+) -> Result<SensorToFoot> {
     let mut p = params.clone();
     p.method = crate::params::Method::Trajectory;
     let e = run(signals, cal, side, &p)?;

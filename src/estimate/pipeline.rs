@@ -60,7 +60,8 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     let mut scratch = std::mem::take(&mut out.scratch);
     let g = params.trajectory.gravity_mps2;
     let dt = 1.0 / rate;
-    let psi_first = stances.first().map(|s| heading_at(s.mid.max(s.end.saturating_sub(counts.max_stance_lead)))).unwrap_or(0.0);
+    let psi_first =
+        stances.first().map(|s| heading_at(s.mid.max(s.end.saturating_sub(counts.max_stance_lead)))).unwrap_or(0.0);
     let mut durations = std::mem::take(&mut scratch.durations);
     durations.clear();
     durations.extend(stances.windows(2).map(|w| {
@@ -224,4 +225,3 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     out.sensor_to_foot = sensor_to_foot.clone();
     Ok(())
 }
-

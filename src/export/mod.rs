@@ -8,17 +8,13 @@ use std::path::Path;
 /// Write a new file; refuses to overwrite an existing one (the user's files are never lost).
 pub fn write_new(path: &Path, bytes: &[u8]) -> Result<()> {
     use std::io::Write;
-    let mut f = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)
-        .map_err(|e| {
-            if e.kind() == std::io::ErrorKind::AlreadyExists {
-                Error::file(path, "exists already; not overwritten (remove it or choose another name)")
-            } else {
-                Error::file(path, format!("cannot create: {e}"))
-            }
-        })?;
+    let mut f = std::fs::OpenOptions::new().write(true).create_new(true).open(path).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::AlreadyExists {
+            Error::file(path, "exists already; not overwritten (remove it or choose another name)")
+        } else {
+            Error::file(path, format!("cannot create: {e}"))
+        }
+    })?;
     f.write_all(bytes).map_err(|e| Error::file(path, format!("cannot write: {e}")))
 }
 

@@ -117,7 +117,11 @@ pub fn strides_table(t: &TrialAnalysis) -> String {
     for w in &t.warnings {
         let _ = writeln!(s, "  warning: {w}");
     }
-    let _ = writeln!(s, "{:>6} {:>9} {:>9} {:>9} {:>9} {:>8}  flags", "stride", "start_s", "end_s", "pdp_deg", "traj_deg", "len_m");
+    let _ = writeln!(
+        s,
+        "{:>6} {:>9} {:>9} {:>9} {:>9} {:>8}  flags",
+        "stride", "start_s", "end_s", "pdp_deg", "traj_deg", "len_m"
+    );
     for st in &e.strides {
         let _ = writeln!(
             s,

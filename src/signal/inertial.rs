@@ -48,25 +48,17 @@ pub fn gyr_from_dq(dq: &UnitQuaternion<f64>, dt_s: f64) -> Vector3<f64> {
 pub fn from_recording(rec: &ImuRecording) -> Result<InertialSignals> {
     let n = rec.len();
     if n < 2 {
-        return Err(Error::CannotEstimate(format!(
-            "{}: the recording has {n} sample(s)",
-            rec.source.path.display()
-        )));
+        return Err(Error::CannotEstimate(format!("{}: the recording has {n} sample(s)", rec.source.path.display())));
     }
     let rate = rec.sample_rate_hz;
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(Error::CannotEstimate(format!(
-            "{}: no valid sample rate",
-            rec.source.path.display()
-        )));
+        return Err(Error::CannotEstimate(format!("{}: no valid sample rate", rec.source.path.display())));
     }
     let dt = 1.0 / rate;
     let (acc, gyr, increments) = match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
-        (_, _, Some(dv), Some(dq)) => (
-            dv.iter().map(|v| v / dt).collect(),
-            dq.iter().map(|q| gyr_from_dq(q, dt)).collect(),
-            true,
-        ),
+        (_, _, Some(dv), Some(dq)) => {
+            (dv.iter().map(|v| v / dt).collect(), dq.iter().map(|q| gyr_from_dq(q, dt)).collect(), true)
+        }
         (Some(a), Some(g), _, _) => (a.clone(), g.clone(), false),
         _ => {
             return Err(Error::CannotEstimate(format!(

@@ -4,9 +4,8 @@
 /// normalised to sum 1.
 pub fn hanning(n: usize) -> Vec<f64> {
     let n = n.max(1);
-    let w: Vec<f64> = (1..=n)
-        .map(|k| 0.5 * (1.0 - (2.0 * std::f64::consts::PI * k as f64 / (n as f64 + 1.0)).cos()))
-        .collect();
+    let w: Vec<f64> =
+        (1..=n).map(|k| 0.5 * (1.0 - (2.0 * std::f64::consts::PI * k as f64 / (n as f64 + 1.0)).cos())).collect();
     let s: f64 = w.iter().sum();
     w.into_iter().map(|x| x / s).collect()
 }
@@ -205,7 +204,8 @@ mod tests {
 
     #[test]
     fn sliding_variance_matches_direct() {
-        let x: Vec<f64> = (0..5000).map(|i| 9.81 + 3.0 * ((i as f64) * 0.37).sin() + if i % 97 == 0 { 20.0 } else { 0.0 }).collect();
+        let x: Vec<f64> =
+            (0..5000).map(|i| 9.81 + 3.0 * ((i as f64) * 0.37).sin() + if i % 97 == 0 { 20.0 } else { 0.0 }).collect();
         for half in [0usize, 1, 3, 10] {
             let v = moving_variance(&x, half);
             for (i, vi) in v.iter().enumerate() {

@@ -374,7 +374,29 @@ pub fn recompute(s: &mut AppState) {
         Err(e) => Err(e.to_string()),
         Ok(()) => match &d.calibration {
             Some(cal) => analysis::calibrate(s.params.calibration, cal, &d.signals, side, &s.params)
-                .and_then(|c| crate::estimate::run(&d.signals, &c, side, &s.params))
+                .and_then(|c| {
+                    // Reuse the previous estimate's buffers when no view still holds it (no allocation).
+                    let old = s.results.estimate.take();
+                    let (mut buf, kept) = match old.map(Arc::try_unwrap) {
+                        Some(Ok(e)) => (e, None),
+                        Some(Err(shared)) => (Estimate::empty(), Some(shared)),
+                        None => (Estimate::empty(), None),
+                    };
+                    let input = crate::estimate::EstimateInput {
+                        signals: &d.signals,
+                        sensor_to_foot: &c,
+                        side,
+                        params: &s.params,
+                    };
+                    match crate::estimate::estimate_into(input, &mut buf) {
+                        Ok(()) => Ok(buf),
+                        Err(e) => {
+                            // estimate_into fails before touching the buffers: put the old result back
+                            s.results.estimate = kept.or_else(|| Some(Arc::new(buf)));
+                            Err(e)
+                        }
+                    }
+                })
                 .map_err(|e| e.to_string()),
             None => analysis::analyze_signals(&d.imu_path, Default::default(), (*d.signals).clone(), side, &s.params)
                 .map(|a| {

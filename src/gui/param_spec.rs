@@ -91,6 +91,15 @@ pub const SPECS: &[ParamSpec] = &[
         false
     ),
     spec!(
+        "stance.max_stance_lead_s",
+        "max lead into stance (0 = off)",
+        "s",
+        0.01,
+        stance.max_stance_lead_s,
+        None,
+        false
+    ),
+    spec!(
         "pdp.hanning_span_s",
         "Hanning span",
         "s",

@@ -173,4 +173,5 @@ fn realistic_outputs_agree_with_steps_csv() {
     }
     let stats = std::fs::read_to_string(out.join("stats.txt")).unwrap();
     assert!(stats.contains("paired t-test") && stats.contains("limits of agreement"));
+    assert!(!stats.contains("NaN"), "stats.txt must say n/a rather than print NaN:\n{stats}");
 }

@@ -194,12 +194,14 @@ pub fn stats_text(v: &Validation) -> String {
             }
         }
     }
+    // An SD over a single trial is undefined: say so instead of printing NaN.
+    let sd_words = |x: f64| if x.is_finite() { format!("{x:.2}") } else { "n/a (one trial)".to_string() };
     let _ =
         writeln!(s, "\nAgreement with the optical reference (algorithm − optical, degrees; mean ± SD over trials):");
     for r in &v.summary {
         let _ = writeln!(
             s,
-            "  {} calibration, {} method, {} ({} trials, {} strides): mean difference {:.2} ± {:.2}°, MAE {:.2} ± {:.2}°, RMSE {:.2} ± {:.2}°; paired t-test over strides {}, t-test of trial means {}; R² = {}; Bland–Altman bias {:.2}°, 95% limits of agreement {} to {}°.",
+            "  {} calibration, {} method, {} ({} trials, {} strides): mean difference {:.2} ± {}°, MAE {:.2} ± {}°, RMSE {:.2} ± {}°; paired t-test over strides {}, t-test of trial means {}; R² = {}; Bland–Altman bias {}°, 95% limits of agreement {} to {}°.",
             r.calibration,
             r.method,
             match r.condition.as_str() {
@@ -210,15 +212,15 @@ pub fn stats_text(v: &Validation) -> String {
             r.n_trials,
             r.n_steps,
             r.mean_diff_deg,
-            r.mean_diff_sd_deg,
+            sd_words(r.mean_diff_sd_deg),
             r.mae_deg,
-            r.mae_sd_deg,
+            sd_words(r.mae_sd_deg),
             r.rmse_deg,
-            r.rmse_sd_deg,
+            sd_words(r.rmse_sd_deg),
             p_words(r.p_steps),
             p_words(r.p_trials),
             r.r_squared.map(|x| format!("{x:.4}")).unwrap_or_else(|| "n/a".into()),
-            r.ba_bias_deg.unwrap_or(f64::NAN),
+            r.ba_bias_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
             r.ba_loa_low_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
             r.ba_loa_high_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
         );

@@ -234,3 +234,15 @@ fn a_simulated_cohort_opens_with_tree_optical_reference_and_table() {
     settle(&mut h);
     h.get_by_label_contains("excluded or flagged");
 }
+
+#[test]
+fn a_raw_imu_file_opens_like_any_other() {
+    // gaitmap's raw acc/gyr CSV (no orientation output): read through its preset, orientation by strapdown.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gaitmap/imu_sample.csv");
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(path));
+    app.wait_for_load();
+    let e = app.state.results.estimate.clone().expect("an estimate for the raw file");
+    assert!(e.strides.len() > 20, "{} strides", e.strides.len());
+    assert!(e.strides.iter().filter(|s| s.fpa_traj_deg.is_some()).count() > 20);
+}

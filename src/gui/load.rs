@@ -135,7 +135,20 @@ fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
     match crate::io::load_path(path).map_err(|e| e.to_string())? {
         crate::io::Loaded::ImuFile(rec) => {
             progress.set(0.6, "deriving signals");
-            let signals = signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?;
+            // Raw acc + gyr without an orientation output: fpalab's own orientation (strapdown by default).
+            let (signals, warnings) = if rec.quat_ls.is_none() {
+                let raw = crate::orientation::signals_from_raw(&rec, &crate::params::Params::default())
+                    .map_err(|e| e.to_string())?;
+                (raw.signals, raw.notes)
+            } else {
+                (signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?, Vec::new())
+            };
+            let side = rec
+                .metadata
+                .get("preset")
+                .and_then(|n| crate::io::generic::Preset::from_name(n).ok())
+                .and_then(|p| p.side())
+                .unwrap_or(Side::Right);
             let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             let d = Dataset {
                 label: name.clone(),
@@ -143,12 +156,12 @@ fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
                 trial: name,
                 imu_path: path.to_path_buf(),
                 condition: Default::default(),
-                side: Side::Right,
+                side,
                 signals: Arc::new(signals),
                 calibration: None,
                 reference: None,
                 session: None,
-                warnings: Vec::new(),
+                warnings,
             };
             Ok(Command::Opened {
                 path: Some(path.to_path_buf()),

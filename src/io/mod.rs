@@ -72,8 +72,19 @@ pub fn detect_mocap_format(bytes: &[u8]) -> Option<MocapFormat> {
 
 /// Read an IMU file (Movella DOT CSV or Xsens MT Manager text), detecting its format from its content.
 /// Everything is in SI units and the frames documented on [`ImuRecording`].
+///
+/// A raw IMU CSV that is no vendor format but matches a layout preset (`generic::detect_preset`: gaitmap,
+/// x-io) is read with that preset; a gaitmap file holding both feet gives the right sensor (the preset
+/// name is in `metadata["preset"]`; use `generic::read_with_preset` for the other foot).
 pub fn read_imu(path: &Path) -> Result<ImuRecording> {
     let bytes = read_bytes(path)?;
+    if detect_imu_format(&bytes).is_none() {
+        let preset = generic::detect_preset(path, None)
+            .or_else(|| generic::detect_preset(path, Some(crate::model::Side::Right)));
+        if let Some(p) = preset {
+            return generic::read_with_preset(path, p);
+        }
+    }
     parse_imu(path, &bytes)
 }
 

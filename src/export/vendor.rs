@@ -244,16 +244,15 @@ mod tests {
         // Same preamble shape as the real DOT app file in tests/data: 11 lines, then the header.
         let real = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../shared/real-data/dot/allwillcome_LTibia_20210820_202113_811_realtime_extquat.csv"
-        ));
-        if let Ok(real) = real {
-            let rl: Vec<&str> = real.split('\n').collect();
-            for i in [0usize, 2, 3, 4, 5, 6, 10] {
-                assert_eq!(lines[i].split(',').next(), rl[i].split(',').next(), "line {i}");
-            }
-            assert!(rl[11].starts_with("PacketCounter,SampleTimeFine,Quat_W"));
-            assert!(!real.ends_with('\n'));
+            "/tests/data/dot/allwillcome_LTibia_20210820_202113_811_realtime_extquat.csv"
+        ))
+        .expect("the real DOT file is in tests/data");
+        let rl: Vec<&str> = real.split('\n').collect();
+        for i in [0usize, 2, 3, 4, 5, 6, 10] {
+            assert_eq!(lines[i].split(',').next(), rl[i].split(',').next(), "line {i}");
         }
+        assert!(rl[11].starts_with("PacketCounter,SampleTimeFine,Quat_W"));
+        assert!(!real.ends_with('\n'));
         assert_eq!(lines[11], DOT_MODE4_COLUMNS);
         assert_eq!(lines[12], "1,4294960000,1.000000,0.000000,0.000000,0.000000,1.000000,0.000000,0.000000,0.000000,0.000000,0.000000,0.163500,0.000000,0.390000,-0.920000,0");
         assert!(lines[13].starts_with("3,"));

@@ -57,40 +57,32 @@ pub fn filter_recording(rec: &MocapRecording, params: &Params) -> MocapRecording
 /// As [`filter_recording`], keeping only the markers for which `keep(name)` is true.
 pub fn filter_markers(rec: &MocapRecording, params: &Params, keep: impl Fn(&str) -> bool) -> MocapRecording {
     let v = &params.validation;
-    let Some(tf) = filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, rec.rate_hz) else {
-        let markers = rec.markers.iter().filter(|m| keep(&m.name)).cloned().collect();
-        return MocapRecording {
-            source: rec.source.clone(),
-            rate_hz: rec.rate_hz,
-            time_s: rec.time_s.clone(),
-            markers,
-            events: rec.events.clone(),
-            metadata: rec.metadata.clone(),
-        };
-    };
+    let tf = filter::butter_lowpass(v.butterworth_order, v.lowpass_cutoff_hz, rec.rate_hz);
     let max_fill = (v.max_gap_fill_s * rec.rate_hz).round().max(0.0) as usize;
-    let markers = rec
-        .markers
-        .iter()
-        .filter(|m| keep(&m.name))
-        .map(|m| {
-            let axis = |k: usize| -> Vec<Option<f64>> {
-                let x: Vec<Option<f64>> = m.positions_m.iter().map(|p| p.map(|p| p[k])).collect();
-                filter::filtfilt_gappy(&tf, &x, max_fill)
-            };
-            let (x, y, z) = (axis(0), axis(1), axis(2));
-            let positions_m = x
-                .into_iter()
-                .zip(y)
-                .zip(z)
-                .map(|((x, y), z)| match (x, y, z) {
-                    (Some(x), Some(y), Some(z)) => Some(Vector3::new(x, y, z)),
-                    _ => None,
-                })
-                .collect();
-            MarkerTrajectory { name: m.name.clone(), positions_m }
-        })
-        .collect();
+    let kept = rec.markers.iter().filter(|m| keep(&m.name));
+    let markers = match &tf {
+        // No valid filter at this rate (cut-off at or above Nyquist): the markers unfiltered.
+        None => kept.cloned().collect(),
+        Some(tf) => kept
+            .map(|m| {
+                let axis = |k: usize| -> Vec<Option<f64>> {
+                    let x: Vec<Option<f64>> = m.positions_m.iter().map(|p| p.map(|p| p[k])).collect();
+                    filter::filtfilt_gappy(tf, &x, max_fill)
+                };
+                let (x, y, z) = (axis(0), axis(1), axis(2));
+                let positions_m = x
+                    .into_iter()
+                    .zip(y)
+                    .zip(z)
+                    .map(|((x, y), z)| match (x, y, z) {
+                        (Some(x), Some(y), Some(z)) => Some(Vector3::new(x, y, z)),
+                        _ => None,
+                    })
+                    .collect();
+                MarkerTrajectory { name: m.name.clone(), positions_m }
+            })
+            .collect(),
+    };
     MocapRecording {
         source: rec.source.clone(),
         rate_hz: rec.rate_hz,

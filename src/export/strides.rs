@@ -76,16 +76,15 @@ pub fn strides_csv(trials: &[&TrialAnalysis], params: &Params) -> String {
     s
 }
 
-/// Mean and SD of the clean strides' values, `None` when there are none.
+/// Mean, SD (n − 1) and count of the finite values, `None` when there are none (SD 0 for one value).
 pub fn mean_sd(values: impl Iterator<Item = f64>) -> Option<(f64, f64, usize)> {
+    use crate::validate::stats;
     let v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return None;
     }
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    let sd = if v.len() > 1 { (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt() } else { 0.0 };
-    Some((m, sd, v.len()))
+    let sd = if v.len() > 1 { stats::sd(&v) } else { 0.0 };
+    Some((stats::mean(&v), sd, v.len()))
 }
 
 /// A readable table of one trial's strides and a short summary, for the terminal.

@@ -14,6 +14,7 @@ fn cfg(participants: usize) -> SimConfig {
         ten_minute: TenMinute::All,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     }
 }
 

@@ -29,6 +29,7 @@ fn bench(c: &mut Criterion) {
         ten_minute: TenMinute::All,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     };
     let dir = tempfile::tempdir().expect("temp dir");
     simulate::write_cohort(dir.path(), &cfg, false, &|| {}).expect("simulate the cohort");

@@ -246,16 +246,26 @@ impl MocapRecording {
 }
 
 /// Lab settings that the validation needs (walkway limits for turn exclusion, thesis §8.1).
+///
+/// Two kinds: fixed limits (`[lab] walkway_min_m`, `walkway_max_m`, `walkway_axis` in `session.toml`;
+/// [`LabSettings::default`] is the thesis lab's −0.6…1.5 m on y), or `walkway = "auto"`
+/// ([`LabSettings::auto`], also what a manifest without `[lab]` gets): the validation then puts the
+/// limits of each trial where its mocap heel path turns (`validate::walkway`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LabSettings {
-    /// Lower walkway limit on the lab's walking axis, m (thesis: −0.6).
+    /// Lower walkway limit on the lab's walking axis, m (thesis: −0.6; −∞ = no lower limit).
     pub walkway_min_m: f64,
-    /// Upper walkway limit on the lab's walking axis, m (thesis: 1.5).
+    /// Upper walkway limit on the lab's walking axis, m (thesis: 1.5; +∞ = no upper limit).
     pub walkway_max_m: f64,
     /// Which lab axis the walkway runs along: 0 = x, 1 = y (thesis: y).
     #[serde(default = "default_walk_axis")]
     pub walkway_axis: usize,
+    /// `walkway = "auto"`: the limits (and the axis) are found per trial from the mocap heel path
+    /// (where it turns) before the strides are matched; until then the limits are ±∞. After
+    /// resolution (`validate::walkway::resolve`) this stays `true` to say the limits were computed.
+    #[serde(default)]
+    pub walkway_auto: bool,
 }
 
 fn default_walk_axis() -> usize {
@@ -263,8 +273,39 @@ fn default_walk_axis() -> usize {
 }
 
 impl Default for LabSettings {
+    /// The thesis lab: −0.6…1.5 m on the lab y axis, fixed.
     fn default() -> Self {
-        LabSettings { walkway_min_m: -0.6, walkway_max_m: 1.5, walkway_axis: 1 }
+        LabSettings { walkway_min_m: -0.6, walkway_max_m: 1.5, walkway_axis: 1, walkway_auto: false }
+    }
+}
+
+impl LabSettings {
+    /// `walkway = "auto"`: limits from each trial's mocap heel path (unresolved: ±∞ on y).
+    pub fn auto() -> Self {
+        LabSettings {
+            walkway_min_m: f64::NEG_INFINITY,
+            walkway_max_m: f64::INFINITY,
+            walkway_axis: 1,
+            walkway_auto: true,
+        }
+    }
+    /// Fixed limits `[min, max]` m on `axis` (0 = x, 1 = y).
+    pub fn fixed(min_m: f64, max_m: f64, axis: usize) -> Self {
+        LabSettings { walkway_min_m: min_m, walkway_max_m: max_m, walkway_axis: axis, walkway_auto: false }
+    }
+    /// `y ∈ [-0.60, 1.50] m`, with `−∞`/`+∞` for a side without a limit.
+    pub fn describe(&self) -> String {
+        let axis = ["x", "y", "z"][self.walkway_axis.min(2)];
+        let f = |v: f64| {
+            if v.is_finite() {
+                format!("{v:.2}")
+            } else if v < 0.0 {
+                "−∞".into()
+            } else {
+                "+∞".into()
+            }
+        };
+        format!("{axis} ∈ [{}, {}] m", f(self.walkway_min_m), f(self.walkway_max_m))
     }
 }
 

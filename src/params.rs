@@ -299,6 +299,12 @@ pub struct ValidationParams {
     pub sync_search_s: f64,
     /// Synchronisation: cross-correlation window around the peak, s (0 = peaks only).
     pub sync_xcorr_window_s: f64,
+    /// Synchronisation check: exclude a trial whose stance agreement stays below this, 0–1.
+    pub sync_min_agreement: f64,
+    /// Synchronisation check: search offsets within this of the first-peak offset, s (0 = check only).
+    pub sync_check_window_s: f64,
+    /// Warn when the walkway limits exclude more than this share of otherwise straight strides, 0–1.
+    pub walkway_warn_fraction: f64,
 }
 
 impl Default for ValidationParams {
@@ -317,6 +323,9 @@ impl Default for ValidationParams {
             sync_threshold_mps2: 2.0,
             sync_search_s: 20.0,
             sync_xcorr_window_s: 3.0,
+            sync_min_agreement: 0.8,
+            sync_check_window_s: 20.0,
+            walkway_warn_fraction: 0.5,
         }
     }
 }
@@ -787,6 +796,12 @@ pub const PARAMS: &[ParamSpec] = &[
         "Synchronisation: look for the foot lift within this long from the start of each file."),
     num!(validation.sync_xcorr_window_s, "s", Range::ge(0.0), 0.1, "sync xcorr window", "",
         "Synchronisation: refine the peak offset by cross-correlating the acceleration norms over this window around the peak (0 = peaks only)."),
+    num!(validation.sync_min_agreement, "", Range::ge(0.0).le(1.0), 0.01, "sync min stance agreement", "",
+        "Synchronisation check: a trial whose IMU mid-stances agree with the mocap stances less than this (the smaller of the share of IMU mid-stances inside a mocap stance and the share of mocap stances holding one) after the search is excluded (sync-unverified). 0.8: on simulated cohorts correct offsets agree 0.93–1.0, offsets off by the lift-to-step time 0.0–0.7."),
+    num!(validation.sync_check_window_s, "s", Range::ge(0.0), 0.5, "sync check window", "",
+        "Synchronisation check: search offsets within this of the first-peak offset (and ±0.5 s around every pair of acceleration peaks) for a better stance agreement (0 = check only)."),
+    num!(validation.walkway_warn_fraction, "", Range::ge(0.0).le(1.0), 0.01, "walkway warning share", "",
+        "Warn when the walkway limits alone exclude more than this share of a trial's otherwise straight strides."),
 ];
 
 /// The named parameter sets, selectable wherever a parameter file is (`--params NAME`):

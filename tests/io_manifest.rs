@@ -55,7 +55,7 @@ fn the_issue_form_loads() {
     assert_eq!(s.markers.toe, None);
     assert_eq!(s.markers.sensor_cluster.len(), 3);
     assert_eq!(s.markers.sensor_cluster["CL3"], [-22.0, 20.0, 26.0]);
-    assert_eq!(s.lab, fpalab::model::LabSettings::default());
+    assert_eq!(s.lab, fpalab::model::LabSettings::auto(), "no [lab]: walkway = \"auto\"");
     assert_eq!(s.trials.len(), 1);
     let t = &s.trials[0];
     assert_eq!((t.name.as_str(), t.condition), ("NW", Condition::Natural));

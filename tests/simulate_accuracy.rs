@@ -80,6 +80,7 @@ fn run_cohort(dv_frame: simulate::DvFrame) -> Summary {
         ten_minute: TenMinute::None,
         dv_frame,
         dot_dialects: Default::default(),
+        ..Default::default()
     };
     let params = Params { method: Method::Both, ..Default::default() };
     let mut opt = Errs::default();

@@ -18,6 +18,7 @@ fn run(errors: SimErrors) -> [(f64, f64, usize); 4] {
         ten_minute: TenMinute::None,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     };
     let params = Params { method: Method::Both, ..Default::default() };
     let lab = simulate::protocol::lab_settings();

@@ -34,6 +34,7 @@ fn written_files_read_back_and_analyse_to_the_truth() {
         ten_minute: TenMinute::First,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     };
     simulate::write_cohort(dir.path(), &cfg, false, &|| {}).unwrap();
     // Refuses to overwrite.
@@ -115,6 +116,7 @@ fn lever_arm_from_the_static_mocap_when_the_manifest_has_none() {
         ten_minute: TenMinute::None,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     };
     simulate::write_cohort(dir.path(), &cfg, false, &|| {}).unwrap();
     for p in ["P01", "P02"] {
@@ -154,6 +156,7 @@ fn sample_config() -> SimConfig {
         ten_minute: TenMinute::First,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     }
 }
 

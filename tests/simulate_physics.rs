@@ -12,6 +12,7 @@ fn cfg(errors: SimErrors) -> SimConfig {
         ten_minute: TenMinute::None,
         dv_frame: simulate::DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     }
 }
 

@@ -26,6 +26,7 @@ fn readme_cohort() -> SimConfig {
         ten_minute: TenMinute::None,
         dv_frame: DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     }
 }
 

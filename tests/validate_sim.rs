@@ -118,7 +118,9 @@ fn realistic_outputs_agree_with_steps_csv() {
         out.join("figures/fig10_5_drift.svg").is_file() && out.join("figures/fig6_4_stride_velocity.png").is_file()
     );
     let head = std::fs::read_to_string(out.join("steps.csv")).unwrap();
-    assert!(head.starts_with("# fpalab") && head.contains(&params.hash_hex()));
+    // the echoed parameter set names the first calibration validated (what was computed)
+    let echoed = Params { calibration: validate::DEFAULT_CALIBRATIONS[0], ..params.clone() };
+    assert!(head.starts_with("# fpalab") && head.contains(&echoed.hash_hex()));
 
     // Synchronisation with realistic errors (marker gaps, noise): nearly every IMU stride start of nearly
     // every trial lies in a mocap stance.

@@ -34,6 +34,16 @@ pub struct Args {
     /// a comma-separated list is cycled over the participants (`app2021,app2023,sdk`).
     #[arg(long, default_value = "app2021", value_delimiter = ',')]
     pub dialect: Vec<DotDialect>,
+    /// The sync lift of every walking trial: clean (one 6 cm lift) | weak | shifts (weight shifts
+    /// before it) | steps (small steps before it) | double (a weak and a second lift) | disturbed (a mix).
+    #[arg(long, default_value = "clean")]
+    pub lift: simulate::protocol::LiftKind,
+    /// Move the walking passes by X,Y metres in the lab (another lab's walkway), e.g. `--walkway-shift 3,5`.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub walkway_shift: Vec<f64>,
+    /// Leave `[lab]` out of the manifests (validate then finds the walkway from the heel path).
+    #[arg(long)]
+    pub no_lab: bool,
     /// Overwrite existing files.
     #[arg(long)]
     pub force: bool,
@@ -49,6 +59,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ten_minute: args.ten_minute,
         dv_frame: args.dv_frame,
         dot_dialects: args.dialect.clone(),
+        variant: simulate::protocol::LabVariant {
+            lift: args.lift,
+            walkway_shift_m: match args.walkway_shift[..] {
+                [] => [0.0, 0.0],
+                [x, y] if x.is_finite() && y.is_finite() => [x, y],
+                _ => anyhow::bail!("--walkway-shift expects two numbers X,Y in metres, e.g. 3,5"),
+            },
+        },
+        lab_in_manifest: !args.no_lab,
     };
     let bar = indicatif::ProgressBar::new(cfg.participants as u64);
     bar.set_style(

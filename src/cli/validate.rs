@@ -94,8 +94,17 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if reviewed > 0 {
         println!("  {reviewed} stride rows excluded by a reviewer (review.toml; --ignore-review to include them)");
     }
-    for w in v.sessions.iter().flat_map(|s| s.warnings.iter()).filter(|w| w.contains("stale reviewer exclusion")) {
+    for line in validate::report::stamp_lines(&v) {
+        println!("  {line}");
+    }
+    // Every warning (stale reviewer exclusions, walkway limits that exclude most strides, offsets that
+    // failed the stance check, calibrations that fell back): the first 20 here, all in stats.txt.
+    let warnings = validate::report::all_warnings(&v);
+    for w in warnings.iter().take(20) {
         eprintln!("warning: {w}");
+    }
+    if warnings.len() > 20 {
+        eprintln!("warning: … and {} more (all in {})", warnings.len() - 20, out_dir.join("stats.txt").display());
     }
     for r in v.summary.iter().filter(|r| r.condition == "walking") {
         println!(

@@ -41,6 +41,12 @@ pub fn stats_ui(ui: &mut egui::Ui, s: &AppState, cache: &StatsCache) {
     if let Some(e) = &cache.error {
         ui.colored_label(ui.visuals().error_fg_color, format!("validation: {e}"));
     }
+    // The validation's warnings (walkway limits, trials excluded by the sync check, fallbacks).
+    if let Some(v) = &cache.validation {
+        for w in v.all_warnings() {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("⚠ {w}"));
+        }
+    }
     if cache.summary.is_empty() {
         table_ui(ui, "stats_all", &[("", &cache.rows)]);
     } else {

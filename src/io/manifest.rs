@@ -18,9 +18,11 @@
 //! toe = "TOE"                     # optional
 //! [markers.sensor_cluster]        # sensor frame S, mm
 //! CL1 = [25.0, 18.0, 20.0]
-//! [lab]                           # optional, see model::LabSettings
-//! walkway_min_m = -0.6
+//! [lab]                           # optional, see model::LabSettings; without it: walkway = "auto"
+//! walkway_min_m = -0.6            # fixed limits on the walking axis, m …
 //! walkway_max_m = 1.5
+//! walkway_axis = 1                # … 0 = x, 1 = y (default)
+//! # walkway = "auto"              # … or: limits where each trial's mocap heel path turns
 //! [[trial]]
 //! name = "NW"
 //! condition = "natural"           # natural | toe-in | toe-out | mixed
@@ -71,13 +73,23 @@ struct RawSession {
     #[serde(default)]
     markers: Option<RawMarkers>,
     #[serde(default)]
-    lab: Option<LabSettings>,
+    lab: Option<Spanned<RawLab>>,
     #[serde(default, rename = "trial")]
     trials: Vec<RawTrial>,
     #[serde(default)]
     imu: Option<Spanned<RawImuFormat>>,
     #[serde(default)]
     mocap: Option<Spanned<RawMocapFormat>>,
+}
+
+/// `[lab]`: fixed walkway limits, or `walkway = "auto"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLab {
+    walkway: Option<Spanned<String>>,
+    walkway_min_m: Option<f64>,
+    walkway_max_m: Option<f64>,
+    walkway_axis: Option<usize>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -326,20 +338,52 @@ pub fn parse_session(path: &Path, bytes: &[u8], check_files: bool) -> Result<Ses
         }
     }
 
-    let lab = raw.lab.unwrap_or_default();
-    if !(lab.walkway_min_m.is_finite() && lab.walkway_max_m.is_finite() && lab.walkway_min_m < lab.walkway_max_m)
-        || lab.walkway_axis > 1
-    {
-        return Err(Error::parse(
-            path,
-            1,
-            1,
-            format!(
-                "lab: expected walkway_min_m < walkway_max_m (finite, m) and walkway_axis 0 (x) or 1 (y), found {} .. {}, axis {}",
-                lab.walkway_min_m, lab.walkway_max_m, lab.walkway_axis
-            ),
-        ));
-    }
+    // No [lab]: the limits come from each trial's heel path (walkway = "auto"; docs/validation.md
+    // says why this, not the thesis lab's floor plan, is the default).
+    let lab = match raw.lab {
+        None => LabSettings::auto(),
+        Some(l) => {
+            let span = l.span();
+            let l = l.into_inner();
+            let auto = match &l.walkway {
+                None => false,
+                Some(w) if w.get_ref() == "auto" => true,
+                Some(w) if w.get_ref() == "fixed" => false,
+                Some(w) => {
+                    return Err(at(
+                        w.span(),
+                        format!("lab.walkway: expected \"auto\" or \"fixed\", found \"{}\"", w.get_ref()),
+                    ))
+                }
+            };
+            if auto {
+                if l.walkway_min_m.is_some() || l.walkway_max_m.is_some() || l.walkway_axis.is_some() {
+                    return Err(at(
+                        span,
+                        "lab: walkway = \"auto\" finds the limits and the axis from the heel path; remove walkway_min_m, walkway_max_m and walkway_axis (or set walkway = \"fixed\")".to_string(),
+                    ));
+                }
+                LabSettings::auto()
+            } else {
+                let (Some(lo), Some(hi)) = (l.walkway_min_m, l.walkway_max_m) else {
+                    return Err(at(
+                        span,
+                        "lab: expected walkway_min_m and walkway_max_m (m), or walkway = \"auto\"".to_string(),
+                    ));
+                };
+                let axis = l.walkway_axis.unwrap_or(1);
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) || axis > 1 {
+                    return Err(at(
+                        span,
+                        format!(
+                            "lab: expected walkway_min_m < walkway_max_m (finite, m) and walkway_axis 0 (x) or 1 (y), found {lo} .. {hi}, axis {axis}"
+                        ),
+                    ));
+                }
+                LabSettings::fixed(lo, hi, axis)
+            }
+        }
+    };
 
     let mut trials = Vec::with_capacity(raw.trials.len());
     for (i, t) in raw.trials.iter().enumerate() {

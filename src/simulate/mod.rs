@@ -85,6 +85,11 @@ pub struct SimConfig {
     pub dv_frame: DvFrame,
     /// Which program "wrote" the DOT CSVs: participant `i` gets `dot_dialects[i % len]` (empty = app 2021).
     pub dot_dialects: Vec<DotDialect>,
+    /// The sync lift and where the walkway lies ([`protocol::LabVariant`]; default: the thesis-like lab).
+    pub variant: protocol::LabVariant,
+    /// Write the walkway limits as `[lab]` into every manifest (default). Without them, `validate`
+    /// uses `walkway = "auto"` (another lab's user who has not measured the walkway).
+    pub lab_in_manifest: bool,
 }
 
 impl Default for SimConfig {
@@ -97,6 +102,8 @@ impl Default for SimConfig {
             ten_minute: TenMinute::All,
             dv_frame: DvFrame::Start,
             dot_dialects: vec![DotDialect::App2021],
+            variant: protocol::LabVariant::default(),
+            lab_in_manifest: true,
         }
     }
 }
@@ -121,6 +128,14 @@ impl SimConfig {
     /// the IMU and the mocap recording, whatever the clock offset).
     pub fn sync_lift_s(&self) -> f64 {
         3.2 + self.errors.sync_offset_max_s
+    }
+    /// The simulated lab's walkway limits ([`protocol::lab_settings`], moved with the walkway).
+    pub fn lab_settings(&self) -> crate::model::LabSettings {
+        let mut l = protocol::lab_settings();
+        let d = self.variant.walkway_shift_m[l.walkway_axis.min(1)];
+        l.walkway_min_m += d;
+        l.walkway_max_m += d;
+        l
     }
 }
 
@@ -153,7 +168,8 @@ fn file_stem(name: &str) -> String {
 /// Simulate participant `index` (0-based) of the cohort described by `cfg`.
 pub fn simulate_participant(cfg: &SimConfig, index: usize) -> SessionSim {
     let p = Participant::draw(cfg.seed, index, &cfg.errors);
-    let plans = protocol::session_plan(&p, cfg.seed, cfg.protocol, cfg.has_ten_minute(index), cfg.sync_lift_s());
+    let plans =
+        protocol::session_plan(&p, cfg.seed, cfg.protocol, cfg.has_ten_minute(index), cfg.sync_lift_s(), &cfg.variant);
     let mut r = Rng::fork(cfg.seed, &[3, index as u64]);
     let drift_sign = if r.uniform() < 0.5 { -1.0 } else { 1.0 };
     let drift_rate = drift_sign * cfg.errors.fixture_drift_deg_per_10min.to_radians() / 600.0;
@@ -240,7 +256,10 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
         dynamic_imu: "dynamic.csv".into(),
         fixture_yaw_offset_deg: 0.0,
         sensor_position_in_foot_m: Some(measured_sensor_position(cfg, p)),
-        lab: Some(protocol::WALKWAY_Y_M),
+        lab: cfg.lab_in_manifest.then(|| {
+            let l = cfg.lab_settings();
+            (l.walkway_min_m, l.walkway_max_m)
+        }),
         trials,
         comments: vec![format!(
             "Simulated by fpalab {} (seed {}, protocol {}); ground truth in truth/.",
@@ -269,7 +288,7 @@ fn cond_str(c: Condition) -> &'static str {
 
 /// `truth/<TRIAL>.csv`: one row per stride (mid-stance to mid-stance) of the walking trial.
 pub fn truth_csv(cfg: &SimConfig, t: &TrialSim) -> String {
-    let lab = protocol::lab_settings();
+    let lab = cfg.lab_settings();
     let mut s = String::new();
     let _ = writeln!(
         s,

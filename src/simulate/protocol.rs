@@ -45,6 +45,52 @@ impl Protocol {
     }
 }
 
+/// How the participant lifts the foot for the synchronisation (thesis §8.1: once, gently), per walking
+/// trial. Everything but `Clean` draws from its own random stream (the other trials' draws and the
+/// `Clean` cohort are unchanged).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LiftKind {
+    /// One lift of 6 cm in 0.5 s (the bundled cohort).
+    #[default]
+    Clean,
+    /// One weak lift: peak foot acceleration 1.6–2.6 m/s², around `validation.sync_threshold_mps2`.
+    Weak,
+    /// Two weight shifts before the lift (heel raises about the metatarsal heads, heel acceleration
+    /// 1.0–2.5 m/s²), then a lift of 2.5–4 m/s².
+    Shifts,
+    /// One or two small steps before the lift (4–10 cm, 1–2 cm clearance), then a lift of 2.5–4 m/s².
+    Steps,
+    /// A weak lift (1.6–2.6 m/s²) and a second, stronger one (2.5–4 m/s²) 0.8–1.5 s later.
+    Double,
+    /// Each of the above disturbances with probability ½, lift 1.6–3.5 m/s².
+    Disturbed,
+}
+
+impl std::str::FromStr for LiftKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "clean" => Ok(LiftKind::Clean),
+            "weak" => Ok(LiftKind::Weak),
+            "shifts" => Ok(LiftKind::Shifts),
+            "steps" => Ok(LiftKind::Steps),
+            "double" => Ok(LiftKind::Double),
+            "disturbed" => Ok(LiftKind::Disturbed),
+            o => Err(format!("--lift must be clean | weak | shifts | steps | double | disturbed, got `{o}`")),
+        }
+    }
+}
+
+/// Where the walkway lies and how the participants lift the foot: the parts of a simulated lab that
+/// differ from the thesis lab. The default is the bundled cohort's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LabVariant {
+    pub lift: LiftKind,
+    /// The walking passes are moved by this in the lab's horizontal plane `[x, y]`, m (another lab's
+    /// walkway; the static and dynamic trials stay where they are).
+    pub walkway_shift_m: [f64; 2],
+}
+
 /// Start and end of the straight part of the passes on the lab y axis, m.
 pub const PASS_Y_MIN_M: f64 = -1.0;
 pub const PASS_Y_MAX_M: f64 = 4.3;
@@ -53,7 +99,7 @@ pub const WALKWAY_Y_M: (f64, f64) = (-0.6, 4.0);
 
 /// The simulated lab's settings (walkway limits [`WALKWAY_Y_M`] on the y axis), as written to the manifests.
 pub fn lab_settings() -> crate::model::LabSettings {
-    crate::model::LabSettings { walkway_min_m: WALKWAY_Y_M.0, walkway_max_m: WALKWAY_Y_M.1, walkway_axis: 1 }
+    crate::model::LabSettings::fixed(WALKWAY_Y_M.0, WALKWAY_Y_M.1, 1)
 }
 /// Radius of the 180° turns, m.
 pub const TURN_RADIUS_M: f64 = 0.45;
@@ -347,6 +393,118 @@ struct Fall {
     stride_s: f64,
 }
 
+/// Peak acceleration of a rest-to-rest minimum-jerk move over distance `d` in `dur`: 5.7735·d/dur².
+const MIN_JERK_PEAK: f64 = 5.773_502_691_896_258;
+
+/// The standing start of a walking trial up to the end of the sync lift(s), pushed onto `tl`: the foot
+/// flat at `h0` (yaw `yaw0`), the disturbances of `kind` before the lift at `t_lift`, the lift (and a
+/// second one for [`LiftKind::Double`]). Returns the time from which the foot stands still at `h0`.
+fn sync_lift_motions(
+    tl: &mut Timeline,
+    p: &Participant,
+    h0: Vector3<f64>,
+    yaw0: f64,
+    t_lift: f64,
+    kind: LiftKind,
+    r: &mut Rng,
+) -> f64 {
+    let up = |tl: &mut Timeline, t: f64, height: f64| {
+        let hi = h0 + Vector3::new(0.0, 0.0, height);
+        tl.push(t, Motion::Still(flat(h0, yaw0)));
+        tl.push(t + 0.5, free_rest(t, 0.5, (h0, yaw0, 0.0), (hi, yaw0, -0.05)));
+        tl.push(t + 0.8, Motion::Still(Pose { r_lab_f: ypr(yaw0, -0.05, 0.0), p_lab_m: hi }));
+        tl.push(t + 1.3, free_rest(t + 0.8, 0.5, (hi, yaw0, -0.05), (h0, yaw0, 0.0)));
+        t + 1.3
+    };
+    // lift height for a peak vertical acceleration, m (0.5 s rest to rest)
+    let height = |peak: f64| peak * 0.25 / MIN_JERK_PEAK;
+    if kind == LiftKind::Clean {
+        return up(tl, t_lift, 0.06);
+    }
+    let coin = |r: &mut Rng| kind == LiftKind::Disturbed && r.uniform() < 0.5;
+    let (n_shifts, n_steps, double, lift_peak) = match kind {
+        LiftKind::Weak => (0, 0, false, r.range(1.6, 2.6)),
+        LiftKind::Shifts => (2, 0, false, r.range(2.5, 4.0)),
+        LiftKind::Steps => (r.int(1, 2) as usize, 0, false, r.range(2.5, 4.0)),
+        LiftKind::Double => (0, 0, true, r.range(1.6, 2.6)),
+        _ => {
+            let shifts = if coin(r) { r.int(1, 2) as usize } else { 0 };
+            let steps = if coin(r) { r.int(1, 2) as usize } else { 0 };
+            (shifts, steps, coin(r), r.range(1.6, 3.5))
+        }
+    };
+    // `Steps` uses the shift count as its step count
+    let (n_shifts, n_steps) = if kind == LiftKind::Steps { (0, n_shifts) } else { (n_shifts, n_steps) };
+    let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw0);
+    let fwd = rz * Vector3::x();
+    let lat = rz * Vector3::y();
+    // Small steps end at h0: start where they add up to it.
+    let steps: Vec<Vector3<f64>> = (0..n_steps)
+        .map(|_| {
+            let d = r.range(0.04, 0.10);
+            let a = r.range(0.0, std::f64::consts::TAU);
+            fwd * (d * a.cos()) + lat * (d * a.sin())
+        })
+        .collect();
+    let mut pos = h0 - steps.iter().sum::<Vector3<f64>>();
+    let mut t = r.range(0.8, 1.2);
+    // events end by then, leaving room for the step that brings the foot back to h0
+    let t_last = t_lift - 0.3 - if n_steps > 0 { 0.7 } else { 0.0 };
+    let mut t_free = 0.0; // end of the last motion pushed
+    let mtp_f = Vector3::new(p.mtp_m, 0.0, 0.0);
+    let mut events: Vec<Option<Vector3<f64>>> = vec![None; n_shifts];
+    events.extend(steps.iter().map(|d| Some(*d)));
+    for ev in events {
+        match ev {
+            None => {
+                // weight shift: heel raise about the metatarsal heads, 0.35 s up, 0.35 s down
+                let peak = r.range(1.0, 2.5);
+                let amp = peak * 0.35 * 0.35 / (MIN_JERK_PEAK * p.mtp_m);
+                if t + 0.7 > t_last {
+                    continue;
+                }
+                tl.push(t, Motion::Still(flat(pos, yaw0)));
+                let pivot_lab = pos + rz * mtp_f;
+                for (a, b) in [(0.0, amp), (amp, 0.0)] {
+                    let theta = Quintic::min_jerk(t, 0.35, a, b);
+                    tl.push(
+                        t + 0.35,
+                        Motion::Pivot { yaw: yaw0, axis_f: Vector3::y_axis(), theta, pivot_f: mtp_f, pivot_lab },
+                    );
+                    t += 0.35;
+                }
+                t_free = t;
+            }
+            Some(d) => {
+                // small step: up and half way (0.3 s), down the rest (0.3 s)
+                if t + 0.6 > t_last {
+                    continue;
+                }
+                tl.push(t, Motion::Still(flat(pos, yaw0)));
+                let mid = pos + d * 0.5 + Vector3::new(0.0, 0.0, r.range(0.01, 0.02));
+                tl.push(t + 0.3, free_rest(t, 0.3, (pos, yaw0, 0.0), (mid, yaw0, 0.0)));
+                tl.push(t + 0.6, free_rest(t + 0.3, 0.3, (mid, yaw0, 0.0), (pos + d, yaw0, 0.0)));
+                pos += d;
+                t += 0.6;
+                t_free = t;
+            }
+        }
+        t += r.range(0.2, 0.5);
+    }
+    if pos != h0 {
+        // steps that did not fit: one step brings the foot to h0 before the lift
+        let t0 = if t + 0.6 <= t_lift - 0.1 { t } else { t_free };
+        tl.push(t0, Motion::Still(flat(pos, yaw0)));
+        tl.push(t0 + 0.6, free_rest(t0, 0.6, (pos, yaw0, 0.0), (h0, yaw0, 0.0)));
+    }
+    let end = up(tl, t_lift, height(lift_peak));
+    if double {
+        up(tl, end + r.range(0.8, 1.5), height(r.range(2.5, 4.0)))
+    } else {
+        end
+    }
+}
+
 /// A walking trial: stand, sync lift, stand, passes with turns, stand.
 pub fn walking_trial(
     p: &Participant,
@@ -355,8 +513,12 @@ pub fn walking_trial(
     condition: Condition,
     length: WalkLength,
     t_lift: f64,
+    variant: &LabVariant,
+    lift_rng: &mut Rng,
 ) -> TrialPlan {
     let s = p.side.sign();
+    let shift = Vector3::new(variant.walkway_shift_m[0], variant.walkway_shift_m[1], 0.0);
+    let (pass_y_min, pass_y_max) = (PASS_Y_MIN_M + shift.y, PASS_Y_MAX_M + shift.y);
     let rho: f64 = 0.9;
     let innov = p.fpa_sd_deg * (1.0 - rho * rho).sqrt();
     let mut e_fpa = rng.gauss(0.0, p.fpa_sd_deg);
@@ -368,9 +530,9 @@ pub fn walking_trial(
         Condition::Natural | Condition::Mixed => 1.0,
         _ => 0.95,
     };
-    let x_line0 = 1.0 + rng.gauss(0.0, 0.05);
+    let x_line0 = 1.0 + rng.gauss(0.0, 0.05) + shift.x;
     let mut falls: Vec<Fall> = Vec::new();
-    let mut h = Vector3::new(x_line0, PASS_Y_MIN_M - 0.15, 0.0);
+    let mut h = Vector3::new(x_line0, pass_y_min - 0.15, 0.0);
     let fpa_next = |c: Condition, r: &mut Rng, e: &mut f64| {
         *e = rho * *e + innov * r.normal();
         p.fpa_mean(c) + *e
@@ -387,7 +549,7 @@ pub fn walking_trial(
             let first = falls.len() == 1;
             let sl = p.stride_length_m * speed_factor(cond) * if first { 0.55 } else { 1.0 + 0.03 * rng.normal() };
             let next_y = h.y + dir * sl;
-            let beyond = if dir > 0.0 { next_y > PASS_Y_MAX_M } else { next_y < PASS_Y_MIN_M };
+            let beyond = if dir > 0.0 { next_y > pass_y_max } else { next_y < pass_y_min };
             if beyond && n_in_pass >= 2 {
                 break;
             }
@@ -453,22 +615,8 @@ pub fn walking_trial(
     }
     // Timeline.
     let mut tl = Timeline::default();
-    let lift_h = 0.06;
     let h0 = falls[0].h;
-    tl.push(t_lift, Motion::Still(flat(h0, yaw[0])));
-    tl.push(
-        t_lift + 0.5,
-        free_rest(t_lift, 0.5, (h0, yaw[0], 0.0), (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05)),
-    );
-    tl.push(
-        t_lift + 0.8,
-        Motion::Still(Pose { r_lab_f: ypr(yaw[0], -0.05, 0.0), p_lab_m: h0 + Vector3::new(0.0, 0.0, lift_h) }),
-    );
-    tl.push(
-        t_lift + 1.3,
-        free_rest(t_lift + 0.8, 0.5, (h0 + Vector3::new(0.0, 0.0, lift_h), yaw[0], -0.05), (h0, yaw[0], 0.0)),
-    );
-    let still0_start = t_lift + 1.3;
+    let still0_start = sync_lift_motions(&mut tl, p, h0, yaw[0], t_lift, variant.lift, lift_rng);
     let t_walk = still0_start + 1.6;
     let th_hs = p.heel_strike_pitch_rad;
     let th_to = p.toe_off_pitch_rad;
@@ -585,7 +733,14 @@ pub fn walking_trial(
 }
 
 /// The trials of one participant's session, in the order they were recorded.
-pub fn session_plan(p: &Participant, seed: u64, protocol: Protocol, ten_minute: bool, t_lift: f64) -> Vec<TrialPlan> {
+pub fn session_plan(
+    p: &Participant,
+    seed: u64,
+    protocol: Protocol,
+    ten_minute: bool,
+    t_lift: f64,
+    variant: &LabVariant,
+) -> Vec<TrialPlan> {
     let mut r = Rng::fork(seed, &[2, p.index as u64]);
     let mut out = Vec::new();
     let (static_s, cycles, passes, mixed) = match protocol {
@@ -601,10 +756,12 @@ pub fn session_plan(p: &Participant, seed: u64, protocol: Protocol, ten_minute: 
             Condition::ToeIn => "TI",
             _ => "TO",
         };
-        out.push(walking_trial(p, &mut r, name, c, WalkLength::Passes(passes), t_lift));
+        let mut lr = Rng::fork(seed, &[6, p.index as u64, out.len() as u64]);
+        out.push(walking_trial(p, &mut r, name, c, WalkLength::Passes(passes), t_lift, variant, &mut lr));
     }
     if ten_minute {
-        out.push(walking_trial(p, &mut r, "10MIN", Condition::Mixed, mixed, t_lift));
+        let mut lr = Rng::fork(seed, &[6, p.index as u64, out.len() as u64]);
+        out.push(walking_trial(p, &mut r, "10MIN", Condition::Mixed, mixed, t_lift, variant, &mut lr));
     }
     out
 }

@@ -47,6 +47,9 @@ pub enum Exclusion {
     ImuGap,
     /// The device marked samples within the stride invalid ([`StrideFlag::InvalidSamples`]).
     ImuInvalidSamples,
+    /// The trial's synchronisation offset failed its check (`validation.sync_min_agreement`): the
+    /// IMU mid-stances do not fall into the mocap stances (`sync::synchronise_checked`).
+    SyncUnverified,
 }
 
 impl Exclusion {
@@ -65,6 +68,7 @@ impl Exclusion {
             Exclusion::OutOfRange => "out-of-range",
             Exclusion::ImuGap => "imu-gap",
             Exclusion::ImuInvalidSamples => "imu-invalid-samples",
+            Exclusion::SyncUnverified => "sync-unverified",
         }
     }
 }
@@ -281,7 +285,7 @@ mod tests {
     fn imu_gaps_and_invalid_samples_exclude_a_stride() {
         let (track, stances) = two_stances();
         let turning = vec![false; track.len()];
-        let lab = LabSettings { walkway_min_m: -1.0, walkway_max_m: 2.0, walkway_axis: 1 };
+        let lab = LabSettings::fixed(-1.0, 2.0, 1);
         let ctx = MocapContext {
             track: &track,
             stances: &stances,

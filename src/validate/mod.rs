@@ -15,6 +15,7 @@ pub mod sensor_on_shoe;
 pub mod stats;
 pub mod summary;
 pub mod sync;
+pub mod walkway;
 
 use crate::analysis::{self, CalibrationData};
 use crate::error::Result;
@@ -47,7 +48,22 @@ pub struct TrialReport {
     pub n_mocap_stances: usize,
     /// Mixed trial: condition-change times, s since the first IMU sample.
     pub change_times_s: Vec<f64>,
+    /// The walkway limits the strides were matched with (the session's fixed `[lab]` limits, or the
+    /// trial's own with `walkway = "auto"`); `None` without mocap.
+    pub walkway: Option<crate::model::LabSettings>,
+    /// Strides excluded by the walkway limits alone (straight otherwise).
+    pub n_outside_walkway_only: usize,
+    /// The calibrations whose estimate was computed for this trial, in the order asked for.
+    pub calibrations: Vec<CalibrationMode>,
     pub warnings: Vec<String>,
+}
+
+impl TrialReport {
+    /// The trial was synchronised but the offset's check failed: its strides are excluded
+    /// (`sync-unverified`).
+    pub fn sync_excluded(&self) -> Option<&str> {
+        self.sync.as_ref().and_then(|s| s.excluded.as_deref())
+    }
 }
 
 /// One stride's traces for Figs. 6.4 and 6.5.
@@ -84,10 +100,25 @@ pub struct SessionValidation {
     pub warnings: Vec<String>,
 }
 
+impl SessionValidation {
+    /// The session's warnings, then every trial's prefixed by its name (walkway limits that exclude
+    /// most strides, offsets that failed the stance check, calibration fallbacks, …).
+    pub fn all_warnings(&self) -> Vec<String> {
+        self.warnings
+            .iter()
+            .cloned()
+            .chain(self.trials.iter().flat_map(|t| t.warnings.iter().map(move |w| format!("{}: {w}", t.trial))))
+            .collect()
+    }
+}
+
 /// A validated cohort (or one session) with its statistics.
 #[derive(Debug, Clone)]
 pub struct Validation {
+    /// The parameters used; `calibration` is the first calibration validated (see `calibrations`).
     pub params: Params,
+    /// The calibrations asked for, in order (which trials computed each: `TrialReport::calibrations`).
+    pub calibrations: Vec<CalibrationMode>,
     pub sessions: Vec<SessionValidation>,
     pub steps: Vec<StepRow>,
     pub summary: Vec<summary::SummaryRow>,
@@ -145,7 +176,14 @@ pub fn validate_cohort_with(
             r
         })
         .collect::<Result<Vec<_>>>()?;
-    Ok(finish(sessions, params))
+    // The echoed parameter set states what was computed: its `calibration` is the first one validated.
+    let mut params = params.clone();
+    if let Some(&c) = calibrations.first() {
+        params.calibration = c;
+    }
+    let mut v = finish(sessions, &params);
+    v.calibrations = calibrations.to_vec();
+    Ok(v)
 }
 
 /// Statistics over already validated sessions.
@@ -158,8 +196,21 @@ pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
         .iter()
         .flat_map(|s| s.trials.iter().filter(|t| t.condition == "mixed").map(|t| t.change_times_s.clone()))
         .collect();
+    let mut calibrations: Vec<CalibrationMode> =
+        sessions.iter().flat_map(|s| s.trials.iter().flat_map(|t| t.calibrations.iter().copied())).collect();
+    calibrations.dedup();
+    let mut seen = Vec::new();
+    calibrations.retain(|c| {
+        if seen.contains(c) {
+            false
+        } else {
+            seen.push(*c);
+            true
+        }
+    });
     Validation {
         params: params.clone(),
+        calibrations,
         sessions,
         steps,
         summary,
@@ -325,6 +376,40 @@ fn mounts_at_frames(
         .collect()
 }
 
+/// Count the strides the walkway limits alone exclude and warn when they are most of the otherwise
+/// straight ones (`validation.walkway_warn_fraction`), naming where this trial's heel path turns.
+fn walkway_check(
+    report: &mut TrialReport,
+    matches: &[matching::OpticalMatch],
+    lab: &crate::model::LabSettings,
+    track: &mocap::FootTrack,
+    turning: &[bool],
+    stances: &[mocap::MocapStance],
+    params: &Params,
+) {
+    let only = matches.iter().filter(|m| m.excluded == [Exclusion::OutsideWalkway]).count();
+    let ok = matches.iter().filter(|m| m.excluded.is_empty() && m.fpa_optical_deg.is_some()).count();
+    report.n_outside_walkway_only = only;
+    let frac = params.validation.walkway_warn_fraction;
+    if only >= 3 && only as f64 > frac * (only + ok) as f64 {
+        let auto = walkway::auto_limits(track, turning, stances);
+        let what =
+            if lab.walkway_auto { "found from the heel path (walkway = \"auto\")" } else { "[lab] in session.toml" };
+        let fix = if lab.walkway_auto {
+            "check the turn detection (validation.turn_*) or set fixed [lab] limits"
+        } else {
+            "set [lab] walkway_min_m/walkway_max_m/walkway_axis to this lab's walkway, or walkway = \"auto\""
+        };
+        report.warnings.push(format!(
+            "the walkway limits {} ({what}) exclude {only} of {} otherwise straight strides ({:.0} %); this trial's heel path turns at {}: {fix}",
+            lab.describe(),
+            only + ok,
+            100.0 * only as f64 / (only + ok) as f64,
+            auto.describe()
+        ));
+    }
+}
+
 fn no_optical(n: usize, why: Exclusion) -> Vec<matching::OpticalMatch> {
     (0..n).map(|_| matching::OpticalMatch::none(why)).collect()
 }
@@ -350,6 +435,9 @@ fn validate_trial(
         n_straight: 0,
         n_mocap_stances: 0,
         change_times_s: Vec::new(),
+        walkway: None,
+        n_outside_walkway_only: 0,
+        calibrations: Vec::new(),
         warnings: notes,
     };
     let mut out =
@@ -367,6 +455,16 @@ fn validate_trial(
             Ok(e) => {
                 let checks = estimate::plausibility::check(&e, params);
                 report.warnings.extend(checks.into_iter().map(|w| format!("{}: {w}", mode.as_str())));
+                if e.sensor_to_foot.mode != mode {
+                    report.warnings.push(format!(
+                        "{} calibration asked for, {} computed (rows labelled {} hold the {} estimate)",
+                        mode.as_str(),
+                        e.sensor_to_foot.mode.as_str(),
+                        mode.as_str(),
+                        e.sensor_to_foot.mode.as_str()
+                    ));
+                }
+                report.calibrations.push(mode);
                 estimates.push((mode, e))
             }
             Err(e) => report.warnings.push(format!("{}: {e}", mode.as_str())),
@@ -400,23 +498,49 @@ fn validate_trial(
                     let stances = mocap::mocap_stances(&track, params);
                     report.n_mocap_stances = stances.len();
                     let turning = mocap::turning_frames(&track, params);
-                    match sync::synchronise(&sig, &track, params, trial.sync_offset_s, sync::imu_time_shift_s(&sig)) {
+                    let lab = walkway::resolve(&session.lab, &track, &turning, &stances);
+                    // The IMU mid-stances: every stride's start and the last one's end.
+                    let imu_mid_s: Vec<f64> =
+                        strides.iter().map(|s| s.t_start_s).chain(strides.last().map(|s| s.t_end_s)).collect();
+                    match sync::synchronise_checked(
+                        &sig,
+                        &track,
+                        params,
+                        trial.sync_offset_s,
+                        sync::imu_time_shift_s(&sig),
+                        &imu_mid_s,
+                        &stances,
+                    ) {
                         Err(e) => {
                             report.sync_error = Some(e);
                             no_optical(strides.len(), Exclusion::NoSync)
                         }
                         Ok(sr) => {
+                            if let Some(w) = &sr.warning {
+                                report.warnings.push(format!("sync: {w}"));
+                            }
+                            if let Some(x) = &sr.excluded {
+                                report.warnings.push(format!("trial excluded from the statistics: {x}"));
+                            }
                             let ctx = MocapContext {
                                 track: &track,
                                 stances: &stances,
                                 turning: &turning,
-                                lab: &session.lab,
+                                lab: &lab,
                                 side: session.side,
                                 offset_s: sr.offset_s,
                                 imu_rate_hz: sig.rate_hz,
                             };
-                            let matches = matching::match_strides(strides, &ctx, params);
+                            let mut matches = matching::match_strides(strides, &ctx, params);
+                            if sr.excluded.is_some() {
+                                for m in &mut matches {
+                                    m.excluded.push(Exclusion::SyncUnverified);
+                                    m.excluded.sort();
+                                }
+                            }
                             report.sync = Some(sr.clone());
+                            report.walkway = Some(lab);
+                            walkway_check(&mut report, &matches, &lab, &track, &turning, &stances, params);
                             // Table 9.1: the first 12 straight strides' mocap mid-stances.
                             if !mk.sensor_cluster.is_empty() {
                                 let frames: Vec<usize> = matches

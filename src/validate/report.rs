@@ -37,10 +37,22 @@ struct SyncRow<'a> {
     mocap_peak_s: Option<f64>,
     peak_offset_s: Option<f64>,
     correlation: Option<f64>,
+    /// Agreement of the IMU mid-stances with the mocap stances at `offset_s` (0–1).
+    stance_agreement: Option<f64>,
+    /// The first-peak offset and its agreement when the check replaced it.
+    first_peak_offset_s: Option<f64>,
+    first_peak_agreement: Option<f64>,
     n_strides: usize,
     n_start_in_mocap_stance: usize,
     n_straight: usize,
     n_mocap_stances: usize,
+    /// The walkway limits used: `fixed` ([lab]) or `auto` (from this trial's heel path).
+    walkway: &'static str,
+    walkway_axis: &'static str,
+    walkway_min_m: Option<f64>,
+    walkway_max_m: Option<f64>,
+    n_outside_walkway_only: usize,
+    /// Why the trial's strides are not used: no synchronisation, or an offset that failed its check.
     error: String,
 }
 
@@ -70,8 +82,7 @@ struct ChangeRow<'a> {
 /// Write everything into `dir` (created if needed). Returns the paths written.
 pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create folder: {e}")))?;
-    let warnings = all_warnings(v);
-    let head = v.params.as_comment_block() + &export::warning_lines(&warnings);
+    let head = header(v);
     let mut written = Vec::new();
     let mut put = |name: &str, bytes: Vec<u8>| -> Result<()> {
         let p = dir.join(name);
@@ -79,7 +90,11 @@ pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<Path
         written.push(p);
         Ok(())
     };
-    put("steps.csv", export::stride_table::csv_with_warnings(&v.steps, &v.params, &warnings)?)?;
+    let mut steps = head.clone().into_bytes();
+    let table = export::stride_table::csv(&v.steps, &v.params)?;
+    // the stride table's own header is the parameter block (the first lines of `head`)
+    steps.extend_from_slice(&table[v.params.as_comment_block().len()..]);
+    put("steps.csv", steps)?;
     put("summary.csv", csv_bytes(&head, &v.summary, &["calibration", "method", "condition", "n_trials", "n_steps"])?)?;
     put(
         "drift.csv",
@@ -99,11 +114,23 @@ pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<Path
             mocap_peak_s: t.sync.as_ref().and_then(|s| s.mocap_peak_s),
             peak_offset_s: t.sync.as_ref().and_then(|s| s.peak_offset_s),
             correlation: t.sync.as_ref().and_then(|s| s.correlation),
+            stance_agreement: t.sync.as_ref().and_then(|s| s.agreement),
+            first_peak_offset_s: t.sync.as_ref().and_then(|s| s.first_peak_offset_s),
+            first_peak_agreement: t.sync.as_ref().and_then(|s| s.first_peak_agreement),
             n_strides: t.n_strides,
             n_start_in_mocap_stance: t.n_start_in_stance,
             n_straight: t.n_straight,
             n_mocap_stances: t.n_mocap_stances,
-            error: t.sync_error.clone().unwrap_or_default(),
+            walkway: match &t.walkway {
+                Some(l) if l.walkway_auto => "auto",
+                Some(_) => "fixed",
+                None => "",
+            },
+            walkway_axis: t.walkway.map(|l| ["x", "y", "z"][l.walkway_axis.min(2)]).unwrap_or(""),
+            walkway_min_m: t.walkway.map(|l| l.walkway_min_m).filter(|x| x.is_finite()),
+            walkway_max_m: t.walkway.map(|l| l.walkway_max_m).filter(|x| x.is_finite()),
+            n_outside_walkway_only: t.n_outside_walkway_only,
+            error: t.sync_error.clone().or_else(|| t.sync_excluded().map(|x| x.to_string())).unwrap_or_default(),
         })
         .collect();
     put("sync.csv", csv_bytes(&head, &sync_rows, &["participant", "trial"])?)?;
@@ -161,6 +188,61 @@ pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<Path
         .collect::<Result<_>>()?;
     written.extend(figs);
     Ok(written)
+}
+
+/// What this validation computed, one line each (without the `# ` prefix): the calibrations asked for
+/// and computed per trial, the methods, the walkway limits, the synchronisation check.
+pub fn stamp_lines(v: &Validation) -> Vec<String> {
+    let trials: Vec<&super::TrialReport> = v.sessions.iter().flat_map(|x| x.trials.iter()).collect();
+    let mut out = Vec::new();
+    let asked: Vec<&str> = v.calibrations.iter().map(|c| c.as_str()).collect();
+    let computed: Vec<String> = v
+        .calibrations
+        .iter()
+        .map(|c| {
+            let n = trials.iter().filter(|t| t.calibrations.contains(c)).count();
+            format!("{} in {n} of {} trials", c.as_str(), trials.len())
+        })
+        .collect();
+    out.push(format!(
+        "validated: calibration {} (asked for); computed: {}; method {}",
+        asked.join(", "),
+        computed.join(", "),
+        v.params.method.as_str()
+    ));
+    let with_mocap: Vec<&&super::TrialReport> = trials.iter().filter(|t| t.walkway.is_some()).collect();
+    let n_auto = with_mocap.iter().filter(|t| t.walkway.is_some_and(|l| l.walkway_auto)).count();
+    let mut fixed: Vec<String> =
+        with_mocap.iter().filter_map(|t| t.walkway.filter(|l| !l.walkway_auto).map(|l| l.describe())).collect();
+    fixed.sort();
+    fixed.dedup();
+    out.push(format!(
+        "walkway: fixed [lab] limits in {} trials ({}), found from the heel path (auto) in {n_auto}; {} strides excluded by the walkway alone",
+        with_mocap.len() - n_auto,
+        if fixed.is_empty() { "none".to_string() } else { fixed.join("; ") },
+        trials.iter().map(|t| t.n_outside_walkway_only).sum::<usize>()
+    ));
+    let synced: Vec<&&super::TrialReport> = trials.iter().filter(|t| t.sync.is_some()).collect();
+    let excluded = synced.iter().filter(|t| t.sync_excluded().is_some()).count();
+    let replaced = synced.iter().filter(|t| t.sync.as_ref().is_some_and(|s| s.first_peak_offset_s.is_some())).count();
+    out.push(format!(
+        "synchronisation: {} trials synchronised, {replaced} offsets replaced by the stance check, {excluded} trials excluded (stance agreement < {}), {} not synchronised",
+        synced.len(),
+        v.params.validation.sync_min_agreement,
+        trials.iter().filter(|t| t.sync_error.is_some()).count()
+    ));
+    out
+}
+
+/// The `#` header of every CSV: the parameter set, what was computed ([`stamp_lines`]) and every
+/// warning.
+pub fn header(v: &Validation) -> String {
+    let mut s = v.params.as_comment_block();
+    for line in stamp_lines(v) {
+        let _ = writeln!(s, "# {line}");
+    }
+    s.push_str(&export::warning_lines(&all_warnings(v)));
+    s
 }
 
 fn p_words(p: Option<f64>) -> String {
@@ -258,6 +340,9 @@ pub fn stats_text(v: &Validation) -> String {
     let mut s = String::new();
     let _ =
         writeln!(s, "fpalab validation — parameter set {} (fpalab {})", v.params.hash_hex(), env!("CARGO_PKG_VERSION"));
+    for line in stamp_lines(v) {
+        let _ = writeln!(s, "{line}");
+    }
     let n_part = v.sessions.len();
     let _ = writeln!(s, "Participants: {n_part}. Strides per calibration (all trials): {}.\n", {
         let c0 = v.steps.first().map(|r| r.calibration.clone()).unwrap_or_default();
@@ -267,16 +352,28 @@ pub fn stats_text(v: &Validation) -> String {
     for t in v.sessions.iter().flat_map(|x| x.trials.iter()) {
         match (&t.sync, &t.sync_error) {
             (Some(sr), _) => {
+                let agree = match sr.agreement {
+                    Some(a) => format!(", stance agreement {a:.2}"),
+                    None => String::new(),
+                };
+                let replaced = match (sr.first_peak_offset_s, sr.first_peak_agreement) {
+                    (Some(o), Some(a)) => format!(" (replaces the first-peak offset {o:.4} s, agreement {a:.2})"),
+                    _ => String::new(),
+                };
                 let _ = writeln!(
                     s,
-                    "  {} {}: offset {:.4} s ({}), {} of {} IMU stride starts inside a mocap stance, {} straight strides.",
+                    "  {} {}: offset {:.4} s ({}{agree}){replaced}, {} of {} IMU stride starts inside a mocap stance, {} straight strides.{}",
                     t.participant,
                     t.trial,
                     sr.offset_s,
                     sr.method.as_str(),
                     t.n_start_in_stance,
                     t.n_strides,
-                    t.n_straight
+                    t.n_straight,
+                    match &sr.excluded {
+                        Some(x) => format!(" EXCLUDED: {x}."),
+                        None => String::new(),
+                    }
                 );
             }
             (None, Some(e)) => {

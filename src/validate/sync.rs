@@ -14,7 +14,7 @@
 //! which uses the whole lift rather than one sample of each signal. A manual offset in the manifest
 //! (`TrialSpec::sync_offset_s`) replaces all of this.
 
-use crate::mocap::{self, FootTrack};
+use crate::mocap::{self, FootTrack, MocapStance};
 use crate::params::Params;
 use crate::signal::{filter, InertialSignals};
 use nalgebra::Vector3;
@@ -28,6 +28,9 @@ pub enum SyncMethod {
     Peaks,
     /// Peaks refined by cross-correlation.
     PeaksXcorr,
+    /// The first-peak offset disagreed with the stances; the offset that maximises the agreement of
+    /// the IMU mid-stances with the mocap stances, refined by cross-correlation ([`synchronise_checked`]).
+    StancesXcorr,
 }
 
 impl SyncMethod {
@@ -36,6 +39,7 @@ impl SyncMethod {
             SyncMethod::Manual => "manual",
             SyncMethod::Peaks => "peaks",
             SyncMethod::PeaksXcorr => "peaks+xcorr",
+            SyncMethod::StancesXcorr => "stances+xcorr",
         }
     }
 }
@@ -54,6 +58,17 @@ pub struct SyncResult {
     pub peak_offset_s: Option<f64>,
     /// Correlation of the two curves at the chosen offset (xcorr refinement only).
     pub correlation: Option<f64>,
+    /// Agreement of the IMU mid-stances with the mocap stances over the whole trial at `offset_s`
+    /// ([`StanceAgreement::score`], 0–1; `None` when not checked).
+    pub agreement: Option<f64>,
+    /// The offset of the first-peak rule (peaks + xcorr) when the check replaced it, s.
+    pub first_peak_offset_s: Option<f64>,
+    /// The agreement at the first-peak offset when the check replaced it.
+    pub first_peak_agreement: Option<f64>,
+    /// Why the trial is not used: the agreement stayed below `validation.sync_min_agreement`.
+    pub excluded: Option<String>,
+    /// What the check found that a reader should know (a manual offset that disagrees, too few stances).
+    pub warning: Option<String>,
 }
 
 /// IMU free-acceleration norm per sample, m/s²: each component of `R_LS·a_S − g·z` zero-phase filtered
@@ -183,6 +198,11 @@ pub fn synchronise(
             mocap_peak_s: None,
             peak_offset_s: None,
             correlation: None,
+            agreement: None,
+            first_peak_offset_s: None,
+            first_peak_agreement: None,
+            excluded: None,
+            warning: None,
         });
     }
     let v = &params.validation;
@@ -213,6 +233,11 @@ pub fn synchronise(
         mocap_peak_s: Some(tm),
         peak_offset_s: Some(coarse),
         correlation: None,
+        agreement: None,
+        first_peak_offset_s: None,
+        first_peak_agreement: None,
+        excluded: None,
+        warning: None,
     };
     if v.sync_xcorr_window_s > 0.0 {
         let lo = ti - 0.25 * v.sync_xcorr_window_s;
@@ -246,6 +271,291 @@ pub fn synchronise(
         }
     }
     Ok(out)
+}
+
+/// How well an offset puts the IMU mid-stances into the mocap foot-flat phases ([`stance_agreement`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct StanceAgreement {
+    /// IMU mid-stances compared: all but those on a mocap frame where heel or FMV is not seen (an
+    /// occlusion says nothing about the offset). One that falls outside the mocap recording counts.
+    pub n_imu: usize,
+    /// Of those, the ones inside a mocap stance.
+    pub n_imu_in_stance: usize,
+    /// Mocap stances (all of the trial).
+    pub n_mocap: usize,
+    /// Of those, the ones that contain an IMU mid-stance.
+    pub n_mocap_hit: usize,
+}
+
+impl StanceAgreement {
+    /// The smaller of the two shares (IMU mid-stances inside a mocap stance; mocap stances holding an
+    /// IMU mid-stance), 0–1; 0 when either side has nothing to compare. Both shares are needed, over
+    /// the whole of both recordings: with only the first, an offset that puts every mid-stance into the
+    /// long standing phase at one end would score well; with only the second, one that puts a few
+    /// mid-stances into a few stances and the rest outside the recording would.
+    pub fn score(&self) -> f64 {
+        if self.n_imu == 0 || self.n_mocap == 0 {
+            return 0.0;
+        }
+        (self.n_imu_in_stance as f64 / self.n_imu as f64).min(self.n_mocap_hit as f64 / self.n_mocap as f64)
+    }
+}
+
+/// The agreement of the IMU mid-stances `imu_mid_s` (s since the IMU file's first sample) with the
+/// mocap `stances` of `track` when mocap time = IMU time + `offset_s`, over the whole trial.
+pub fn stance_agreement(
+    imu_mid_s: &[f64],
+    offset_s: f64,
+    track: &FootTrack,
+    stances: &[MocapStance],
+) -> StanceAgreement {
+    let mut a = StanceAgreement { n_mocap: stances.len(), ..Default::default() };
+    let mut hit = vec![false; stances.len()];
+    for &t in imu_mid_s {
+        let Some(f) = track.frame_at(t + offset_s) else {
+            a.n_imu += 1;
+            continue;
+        };
+        if track.heel_m[f].is_none() || track.fmv_m[f].is_none() {
+            continue;
+        }
+        a.n_imu += 1;
+        let k = stances.partition_point(|s| s.start <= f);
+        if k > 0 && stances[k - 1].contains(f) {
+            a.n_imu_in_stance += 1;
+            hit[k - 1] = true;
+        }
+    }
+    a.n_mocap_hit = hit.iter().filter(|&&h| h).count();
+    a
+}
+
+/// Times of every local maximum above `threshold` within `[0, search_s]` (not refined), s.
+fn all_peaks_s(times: &[f64], values: &[Option<f64>], threshold: f64, search_s: f64) -> Vec<f64> {
+    let n = values.len().min(times.len());
+    let Some(&t0) = times.first() else { return Vec::new() };
+    let mut out = Vec::new();
+    for i in 1..n.saturating_sub(1) {
+        if times[i] - t0 > search_s {
+            break;
+        }
+        if let (Some(a), Some(b), Some(c)) = (values[i - 1], values[i], values[i + 1]) {
+            if b > threshold && b > a && b >= c {
+                out.push(times[i]);
+            }
+        }
+    }
+    out
+}
+
+/// The lag in `[lo, hi]` (0.5 ms steps) that maximises the correlation of the IMU and mocap
+/// acceleration norms over all IMU samples `idx`; `None` when fewer than half of them have a mocap
+/// value at some lag or the curves are flat.
+fn best_lag(
+    imu: &[f64],
+    imu_t: &[f64],
+    idx: &[usize],
+    moc: &[Option<f64>],
+    moc_rate_hz: f64,
+    lo: f64,
+    hi: f64,
+) -> Option<(f64, f64)> {
+    let steps = (((hi - lo) / 0.0005).ceil() as usize).max(1);
+    let mut best: Option<(f64, f64)> = None;
+    for s in 0..=steps {
+        let lag = lo + (hi - lo) * s as f64 / steps as f64;
+        let mut a = Vec::with_capacity(idx.len());
+        let mut b = Vec::with_capacity(idx.len());
+        for &k in idx {
+            if let Some(m) = interp(moc, moc_rate_hz, imu_t[k] + lag) {
+                a.push(imu[k]);
+                b.push(m);
+            }
+        }
+        if a.len() * 2 < idx.len() {
+            continue;
+        }
+        if let Some(r) = pearson(&a, &b) {
+            if best.is_none_or(|(_, br)| r > br) {
+                best = Some((lag, r));
+            }
+        }
+    }
+    best
+}
+
+/// Fewer IMU mid-stances than this on tracked mocap frames: the offset cannot be checked.
+pub const MIN_STANCES_TO_CHECK: usize = 5;
+
+/// [`synchronise`], then the check of the offset against the whole trial (issue 11, item 8).
+///
+/// The first-peak rule is fragile: a gentle lift that one system sees above
+/// `sync_threshold_mps2` and the other not (noise, marker filtering) gives an offset that is off by
+/// the time to the next movement (a weight shift, a step). So every offset is checked by the agreement
+/// of the IMU mid-stances (`imu_mid_s`, IMU clock) with the mocap foot-flat phases (`stances`) over the
+/// whole trial ([`stance_agreement`]), computed for every offset within `validation.sync_check_window_s`
+/// of the first-peak offset (10 ms steps) and within ±0.5 s of the offset of every pair of acceleration
+/// peaks (IMU, mocap) in the first `sync_search_s`. When another offset agrees better than the
+/// first-peak one by more than one stance, the offsets that agree best (within one stance) around the
+/// best one are searched for the cross-correlation maximum of the two acceleration norms over the
+/// whole synchronisation span (the walking's heel strikes and swings, not only the lift); that offset
+/// replaces the first-peak one ([`SyncMethod::StancesXcorr`]). A trial whose agreement stays below
+/// `validation.sync_min_agreement` is excluded (`SyncResult::excluded`). A manual offset
+/// (`sync_offset_s`) is checked too, but only warned about.
+#[allow(clippy::too_many_arguments)]
+pub fn synchronise_checked(
+    sig: &InertialSignals,
+    track: &FootTrack,
+    params: &Params,
+    manual: Option<f64>,
+    imu_time_shift_s: f64,
+    imu_mid_s: &[f64],
+    stances: &[MocapStance],
+) -> Result<SyncResult, String> {
+    let v = &params.validation;
+    let first = synchronise(sig, track, params, manual, imu_time_shift_s);
+    let score_at = |off: f64| stance_agreement(imu_mid_s, off, track, stances);
+    let mut out = match first {
+        Ok(r) => r,
+        Err(e) if manual.is_some() => return Err(e),
+        // No lift found: the search below may still find the offset from the stances.
+        Err(e) => {
+            let r = SyncResult {
+                offset_s: 0.0,
+                method: SyncMethod::Peaks,
+                imu_peak_s: None,
+                mocap_peak_s: None,
+                peak_offset_s: None,
+                correlation: None,
+                agreement: None,
+                first_peak_offset_s: None,
+                first_peak_agreement: None,
+                excluded: Some(e),
+                warning: None,
+            };
+            if v.sync_check_window_s <= 0.0 {
+                return Err(r.excluded.unwrap_or_default());
+            }
+            r
+        }
+    };
+    let a0 = score_at(out.offset_s);
+    if a0.n_imu < MIN_STANCES_TO_CHECK && out.excluded.is_none() {
+        out.agreement = (a0.n_imu > 0).then(|| a0.score());
+        out.warning = Some(format!(
+            "offset not checked: only {} IMU mid-stances fall on tracked mocap frames (fewer than {MIN_STANCES_TO_CHECK})",
+            a0.n_imu
+        ));
+        return Ok(out);
+    }
+    let s0 = if out.excluded.is_some() { 0.0 } else { a0.score() };
+    out.agreement = Some(s0);
+    let describe = |a: &StanceAgreement| {
+        format!(
+            "{} of {} IMU mid-stances inside a mocap stance, {} of {} mocap stances hit",
+            a.n_imu_in_stance, a.n_imu, a.n_mocap_hit, a.n_mocap
+        )
+    };
+    if manual.is_some() {
+        if s0 < v.sync_min_agreement {
+            out.warning = Some(format!(
+                "the manual sync_offset_s {:.4} s agrees poorly with the stances ({:.2} < sync_min_agreement {}: {}); check it",
+                out.offset_s,
+                s0,
+                v.sync_min_agreement,
+                describe(&a0)
+            ));
+        }
+        return Ok(out);
+    }
+    if v.sync_check_window_s > 0.0 {
+        // Candidate offsets on a 10 ms lattice.
+        const STEP_S: f64 = 0.01;
+        let mut ks: Vec<i64> = Vec::new();
+        let mut span = |c: f64, w: f64| {
+            let (lo, hi) = (((c - w) / STEP_S).floor() as i64, ((c + w) / STEP_S).ceil() as i64);
+            ks.extend(lo..=hi);
+        };
+        if out.excluded.is_none() {
+            span(out.offset_s, v.sync_check_window_s);
+        }
+        let span_s = sync_span_s(params);
+        let n_imu = ((span_s * sig.rate_hz).ceil() as usize).min(sig.len());
+        let n_moc = ((span_s * track.rate_hz).ceil() as usize).min(track.len());
+        let imu = imu_acc_norm_prefix(sig, params, n_imu);
+        let imu_opt: Vec<Option<f64>> = imu.iter().map(|x| Some(*x)).collect();
+        let moc = mocap_acc_norm(track, n_moc);
+        let imu_t: Vec<f64> = sig.time_s.iter().take(n_imu).map(|t| t + imu_time_shift_s).collect();
+        let pi = all_peaks_s(&imu_t, &imu_opt, v.sync_threshold_mps2, v.sync_search_s);
+        let pm = all_peaks_s(&track.time_s, &moc, v.sync_threshold_mps2, v.sync_search_s);
+        // at most 30 peaks a side (the first ones): 900 pairs × 101 offsets
+        for a in pi.iter().take(30) {
+            for b in pm.iter().take(30) {
+                span(b - a, 0.5);
+            }
+        }
+        ks.sort_unstable();
+        ks.dedup();
+        let scores: Vec<(i64, f64)> = ks.iter().map(|&k| (k, score_at(k as f64 * STEP_S).score())).collect();
+        let tol = 1.0 / a0.n_imu.max(1) as f64 + 1e-9;
+        let best = scores.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+        if let Some((kbest, smax)) = best {
+            if smax > s0 + tol {
+                // The run of lattice offsets around the best one that agree within one stance.
+                let pos = scores.iter().position(|&(k, _)| k == kbest).unwrap_or(0);
+                let good = |i: usize| scores[i].1 >= smax - tol;
+                let (mut lo, mut hi) = (pos, pos);
+                while lo > 0 && scores[lo - 1].0 == scores[lo].0 - 1 && good(lo - 1) {
+                    lo -= 1;
+                }
+                while hi + 1 < scores.len() && scores[hi + 1].0 == scores[hi].0 + 1 && good(hi + 1) {
+                    hi += 1;
+                }
+                let centre = 0.5 * (scores[lo].0 + scores[hi].0) as f64 * STEP_S;
+                // never wider than ±0.3 s (well below a stride: the correlation of walking repeats
+                // every stride) around the run's centre
+                let half = (0.5 * (scores[hi].0 - scores[lo].0) as f64 * STEP_S + STEP_S).min(0.3);
+                let t_end = imu_t.last().copied().unwrap_or(0.0) - 4.0;
+                let idx: Vec<usize> = (0..imu_t.len()).filter(|&k| imu_t[k] <= t_end).collect();
+                let (off, r) = match best_lag(&imu, &imu_t, &idx, &moc, track.rate_hz, centre - half, centre + half) {
+                    Some((lag, r)) => (lag, Some(r)),
+                    None => (centre, None),
+                };
+                if out.excluded.is_none() {
+                    out.first_peak_offset_s = Some(out.offset_s);
+                    out.first_peak_agreement = Some(s0);
+                }
+                let a1 = score_at(off);
+                out.offset_s = off;
+                out.correlation = r;
+                out.method = SyncMethod::StancesXcorr;
+                out.agreement = Some(a1.score());
+                out.excluded = None;
+                if a1.score() < v.sync_min_agreement {
+                    out.excluded = Some(format!(
+                        "sync not verified: the best offset {off:.4} s agrees with the stances {:.2} < sync_min_agreement {} ({})",
+                        a1.score(),
+                        v.sync_min_agreement,
+                        describe(&a1)
+                    ));
+                }
+                return Ok(out);
+            }
+        }
+    }
+    if out.excluded.is_none() && s0 < v.sync_min_agreement {
+        out.excluded = Some(format!(
+            "sync not verified: the offset {:.4} s agrees with the stances {s0:.2} < sync_min_agreement {} ({})",
+            out.offset_s,
+            v.sync_min_agreement,
+            describe(&a0)
+        ));
+    }
+    match (&out.excluded, out.imu_peak_s) {
+        // no lift found and nothing better: the error as before
+        (Some(e), None) => Err(e.clone()),
+        _ => Ok(out),
+    }
 }
 
 /// The time shift [`synchronise`] needs for a trial's signals: `−0.5/rate` when the accelerations come

@@ -287,7 +287,6 @@ fn stamps_state_the_calibration_computed() {
         "{stats}"
     );
     // the echoed hash is the hash of the parameters echoed
-    let mut p = Params::default();
-    p.calibration = CalibrationMode::Optical;
+    let p = Params { calibration: CalibrationMode::Optical, ..Default::default() };
     assert!(stats.contains(&p.hash_hex()));
 }

@@ -506,6 +506,7 @@ fn sync_lift_motions(
 }
 
 /// A walking trial: stand, sync lift, stand, passes with turns, stand.
+#[allow(clippy::too_many_arguments)]
 pub fn walking_trial(
     p: &Participant,
     rng: &mut Rng,

@@ -149,6 +149,7 @@ fn extended_quaternion_walk_gives_the_fpa_of_the_dq_dv_recording() {
         ten_minute: TenMinute::None,
         dv_frame: simulate::DvFrame::Start,
         dot_dialects: Default::default(),
+        ..Default::default()
     };
     let s = simulate::simulate_participant(&cfg, 0);
     let t = s.trials.iter().find(|t| t.plan.name == "NW").unwrap();

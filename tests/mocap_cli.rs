@@ -90,7 +90,7 @@ fn a_synthetic_walk_gives_its_fpa_and_the_lab_axis_angle_shows_the_heading() {
         f.strides
     );
     // Walkway limits along y: strides whose heel lies beyond 4 m are outside.
-    let lab = fpalab::model::LabSettings { walkway_min_m: -2.0, walkway_max_m: 4.0, walkway_axis: 1 };
+    let lab = fpalab::model::LabSettings::fixed(-2.0, 4.0, 1);
     let feet = mocap::analyze(&rec, Some(Side::Right), None, None, Some(&lab), &Params::default()).unwrap();
     assert!(feet[0].strides.iter().any(|s| s.excluded.contains(&"outside-walkway")));
     assert!(feet[0].strides.iter().any(|s| !s.excluded.contains(&"outside-walkway")));

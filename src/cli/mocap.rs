@@ -343,9 +343,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let params = crate::cli::analyze::load_params(args.params.as_deref(), None, None)?;
     let rec = read(&args.path, args.strict, args.rate_hz, &args.unit)?;
     let lab = match args.walkway.as_deref() {
-        Some([a, b]) if a.is_finite() && b.is_finite() && a < b => {
-            Some(LabSettings { walkway_min_m: *a, walkway_max_m: *b, walkway_axis: args.walkway_axis })
-        }
+        Some([a, b]) if a.is_finite() && b.is_finite() && a < b => Some(LabSettings::fixed(*a, *b, args.walkway_axis)),
         Some(v) => bail!("--walkway: expected MIN,MAX in m with MIN < MAX, got {v:?}"),
         None => None,
     };

@@ -500,7 +500,10 @@ pub fn synchronise_checked(
         let tol = 1.0 / a0.n_imu.max(1) as f64 + 1e-9;
         let best = scores.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
         if let Some((kbest, smax)) = best {
-            if smax > s0 + tol {
+            // Replace the first-peak offset only by one that is far from it (beyond the ±0.3 s of one
+            // foot-flat phase): near it, the lift's cross-correlation is the more precise of the two.
+            let far = out.excluded.is_some() || (kbest as f64 * STEP_S - out.offset_s).abs() > 0.3;
+            if smax > s0 + tol && far {
                 // The run of lattice offsets around the best one that agree within one stance.
                 let pos = scores.iter().position(|&(k, _)| k == kbest).unwrap_or(0);
                 let good = |i: usize| scores[i].1 >= smax - tol;
@@ -517,7 +520,21 @@ pub fn synchronise_checked(
                 let half = (0.5 * (scores[hi].0 - scores[lo].0) as f64 * STEP_S + STEP_S).min(0.3);
                 let t_end = imu_t.last().copied().unwrap_or(0.0) - 4.0;
                 let idx: Vec<usize> = (0..imu_t.len()).filter(|&k| imu_t[k] <= t_end).collect();
-                let (off, r) = match best_lag(&imu, &imu_t, &idx, &moc, track.rate_hz, centre - half, centre + half) {
+                // A pair of acceleration peaks whose offset lies in the run: refine it as the first-peak
+                // rule does (lift window, ±0.15 s); else correlate over the whole span within the run.
+                let pair = pi
+                    .iter()
+                    .flat_map(|a| pm.iter().map(move |b| (*a, b - a)))
+                    .find(|(_, o)| (o - centre).abs() <= half);
+                let refined = pair.and_then(|(ti, o)| {
+                    let lo = ti - 0.25 * v.sync_xcorr_window_s;
+                    let hi = ti + 0.75 * v.sync_xcorr_window_s;
+                    let w: Vec<usize> = (0..imu_t.len()).filter(|&k| imu_t[k] >= lo && imu_t[k] <= hi).collect();
+                    best_lag(&imu, &imu_t, &w, &moc, track.rate_hz, o - 0.15, o + 0.15)
+                });
+                let (off, r) = match refined
+                    .or_else(|| best_lag(&imu, &imu_t, &idx, &moc, track.rate_hz, centre - half, centre + half))
+                {
                     Some((lag, r)) => (lag, Some(r)),
                     None => (centre, None),
                 };

@@ -6,8 +6,8 @@
 //! automatic limits put the ends where the heel path turns: the walking axis is the lab axis (x or y)
 //! along which the heel moves furthest; every run of turning frames (`mocap::turning_frames`) is one
 //! turn, at the low or the high end of the path (its median position against the middle of the heel
-//! range); the limit at an end is the median over that end's turns of the innermost heel position at a
-//! mocap mid-stance inside the turn (the stance where the turn begins; the turn window reaches into the
+//! range); the limit at an end is the outermost over that end's turns of the innermost heel position at
+//! a mocap mid-stance inside the turn (the stance where the turn begins; the turn window reaches into the
 //! swing before it, so the innermost heel position of all turning frames would lie a stride inside). An
 //! end without turns gets no limit (±∞): the turn criterion still applies.
 
@@ -82,10 +82,14 @@ pub fn auto_limits(track: &FootTrack, turning: &[bool], stances: &[MocapStance])
             high_ends.push(inner_hi);
         }
     }
-    if let Some(m) = median(&mut low_ends) {
+    // The turn that began furthest out sets the limit at each end: a stride inside it that the turn
+    // criterion keeps is kept (the median turn start excluded 70–100 % of the straight strides of some
+    // simulated thesis trials, whose passes hold two straight strides), and a spurious turning run
+    // inside the walkway cannot narrow it.
+    if let Some(m) = low_ends.iter().copied().reduce(f64::min) {
         out.walkway_min_m = m;
     }
-    if let Some(m) = median(&mut high_ends) {
+    if let Some(m) = high_ends.iter().copied().reduce(f64::max) {
         out.walkway_max_m = m;
     }
     if out.walkway_min_m >= out.walkway_max_m {

@@ -43,7 +43,7 @@ fn cfg(errors: SimErrors) -> SimConfig {
         errors,
         ten_minute: TenMinute::None,
         dv_frame: DvFrame::Start,
-        dot_dialects: Vec::new(),
+        ..Default::default()
     }
 }
 

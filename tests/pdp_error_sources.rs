@@ -114,7 +114,7 @@ fn pdp_error_source_table() {
         errors: SimErrors::none(),
         ten_minute: TenMinute::None,
         dv_frame: DvFrame::Start,
-        dot_dialects: Vec::new(),
+        ..Default::default()
     };
     let (heel, sensor) = (Point::Heel, Point::Sensor);
     let half = pc::PdpSearch::SecondHalfOfSwing;

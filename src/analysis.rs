@@ -362,14 +362,29 @@ pub fn default_sensor_position_warning(params: &Params) -> Option<String> {
     })
 }
 
-/// Analyse one trial of a session with `params.calibration` (and the manifest's sensor position, see
-/// [`session_params`]).
-pub fn analyze_trial(
+/// What the estimator needs for one trial, before it runs: the signals, the calibration and the
+/// parameters, as `analyze` makes them (the streaming estimator, [`crate::stream`], gets the same).
+#[derive(Debug, Clone)]
+pub struct TrialInputs {
+    /// The recording the signals were made from (resampled where that happened).
+    pub recording: ImuRecording,
+    pub signals: InertialSignals,
+    /// The sensor-to-foot calibration (computed from the calibration trials, or from the walk).
+    pub sensor_to_foot: SensorToFoot,
+    pub side: Side,
+    /// The parameters the estimator runs with (with the manifest's sensor position, see [`session_params`]).
+    pub params: Params,
+    /// What was done to get them (readers, orientation, calibration fallbacks), before the estimate.
+    pub warnings: Vec<String>,
+}
+
+/// The inputs of one trial of a session with `params.calibration` ([`analyze_trial`] without the estimate).
+pub fn trial_inputs(
     session: &Session,
     trial: &TrialSpec,
     data: &CalibrationData,
     params: &Params,
-) -> Result<TrialAnalysis> {
+) -> Result<TrialInputs> {
     let params = &*session_params(data, params);
     let (recording, signals, mut warnings) = recording_signals(read_session_imu(session, &trial.imu)?, params)?;
     warnings.extend(default_sensor_position_warning(params));
@@ -382,6 +397,20 @@ pub fn analyze_trial(
     } else {
         calibrate(mode, data, &signals, session.side, params)?
     };
+    Ok(TrialInputs { recording, signals, sensor_to_foot: cal, side: session.side, params: params.clone(), warnings })
+}
+
+/// Analyse one trial of a session with `params.calibration` (and the manifest's sensor position, see
+/// [`session_params`]).
+pub fn analyze_trial(
+    session: &Session,
+    trial: &TrialSpec,
+    data: &CalibrationData,
+    params: &Params,
+) -> Result<TrialAnalysis> {
+    let TrialInputs { recording, signals, sensor_to_foot: cal, params, mut warnings, .. } =
+        trial_inputs(session, trial, data, params)?;
+    let params = &params;
     let estimate = estimate::run(&signals, &cal, session.side, params)?;
     warnings.extend(estimate::plausibility::check(&estimate, params));
     Ok(TrialAnalysis {
@@ -421,6 +450,18 @@ pub fn analyze_recording(path: &Path, recording: ImuRecording, side: Side, param
     analyze_signals(path, recording, signals, side, params)
 }
 
+/// The inputs of a single file's analysis ([`analyze_recording`] without the estimate; the warnings
+/// without the default sensor position's, which the analysis adds last).
+pub fn recording_inputs(path: &Path, recording: ImuRecording, side: Side, params: &Params) -> Result<TrialInputs> {
+    use crate::params::OrientationSource;
+    let own_orientation = matches!(params.orientation.source, OrientationSource::Strapdown | OrientationSource::Vqf);
+    if recording.quat_ls.is_none() || own_orientation {
+        return raw_inputs(path, recording, side, params);
+    }
+    let signals = signal::inertial::from_recording(&recording)?;
+    signals_inputs(path, recording, signals, side, params)
+}
+
 /// A single-file analysis result (no participant, trial named after the file).
 fn single_file_analysis(
     path: &Path,
@@ -454,6 +495,21 @@ pub fn analyze_signals(
     side: Side,
     params: &Params,
 ) -> Result<TrialAnalysis> {
+    let TrialInputs { recording, signals, sensor_to_foot: cal, mut warnings, .. } =
+        signals_inputs(path, recording, signals, side, params)?;
+    let estimate = estimate::run(&signals, &cal, side, params)?;
+    warnings.extend(estimate::plausibility::check(&estimate, params));
+    Ok(single_file_analysis(path, recording, signals, estimate, side, warnings, params))
+}
+
+/// The inputs of [`analyze_signals`].
+fn signals_inputs(
+    path: &Path,
+    recording: ImuRecording,
+    signals: InertialSignals,
+    side: Side,
+    params: &Params,
+) -> Result<TrialInputs> {
     let mut warnings = io::reader_warnings(&recording.source, &recording.metadata);
     warnings.extend(signal::inertial::derived_inputs(&recording));
     let cal = match params.calibration {
@@ -478,9 +534,7 @@ pub fn analyze_signals(
             cal
         }
     };
-    let estimate = estimate::run(&signals, &cal, side, params)?;
-    warnings.extend(estimate::plausibility::check(&estimate, params));
-    Ok(single_file_analysis(path, recording, signals, estimate, side, warnings, params))
+    Ok(TrialInputs { recording, signals, sensor_to_foot: cal, side, params: params.clone(), warnings })
 }
 
 /// The walking calibration of a single file (no calibration trials), with the warnings that say so:
@@ -514,6 +568,15 @@ fn single_file_walking(
 /// The returned `recording` is the one the signals were made from (resampled where that happened);
 /// `warnings` say which orientation source and calibration were used.
 pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Params) -> Result<TrialAnalysis> {
+    let TrialInputs { recording, signals, sensor_to_foot: cal, mut warnings, .. } =
+        raw_inputs(path, recording, side, params)?;
+    let estimate = estimate::run(&signals, &cal, side, params)?;
+    warnings.extend(estimate::plausibility::check(&estimate, params));
+    Ok(single_file_analysis(path, recording, signals, estimate, side, warnings, params))
+}
+
+/// The inputs of [`analyze_raw`].
+fn raw_inputs(path: &Path, recording: ImuRecording, side: Side, params: &Params) -> Result<TrialInputs> {
     let raw = crate::orientation::signals_from_raw(&recording, params)?;
     let mut warnings = io::reader_warnings(&recording.source, &recording.metadata);
     warnings.extend(raw.notes.iter().cloned());
@@ -533,9 +596,14 @@ pub fn analyze_raw(path: &Path, recording: ImuRecording, side: Side, params: &Pa
             )))
         }
     };
-    let estimate = estimate::run(&raw.signals, &cal, side, params)?;
-    warnings.extend(estimate::plausibility::check(&estimate, params));
-    Ok(single_file_analysis(path, raw.recording, raw.signals, estimate, side, warnings, params))
+    Ok(TrialInputs {
+        recording: raw.recording,
+        signals: raw.signals,
+        sensor_to_foot: cal,
+        side,
+        params: params.clone(),
+        warnings,
+    })
 }
 
 /// Analyse a raw IMU CSV in one call (issue 7): the layout from the preset named `preset`

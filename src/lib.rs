@@ -9,6 +9,7 @@
 //! | every tunable number | [`params`] |
 //! | signals from increments, windows, filters | [`signal`] |
 //! | mid-stance detection | [`stance`] |
+//! | the same estimator, causal and incremental (real time) | [`stream`] |
 //! | sensor-to-foot calibration | [`calibration`] |
 //! | stride FPA by PDP and trajectory | [`estimate`] |
 //! | load a session and run a trial end to end | [`analysis`] |
@@ -38,6 +39,7 @@ pub mod review;
 pub mod signal;
 pub mod simulate;
 pub mod stance;
+pub mod stream;
 pub mod validate;
 pub mod workbench;
 

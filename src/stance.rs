@@ -100,19 +100,31 @@ pub fn detect_into(
     moving_variance_into(&out.acc_norm_mps2, c.acc_var_half_window, &mut out.acc_var);
     let (acc_norm, acc_var, gyr_norm_dps) = (&out.acc_norm_mps2, &out.acc_var, &out.gyr_norm_dps);
     out.still.clear();
-    out.still.extend((0..n).map(|i| {
-        valid.get(i).copied().unwrap_or(true)
-            && acc_norm[i] >= p.acc_norm_min_mps2
-            && acc_norm[i] <= p.acc_norm_max_mps2
-            && acc_var[i] < p.acc_var_max
-            && gyr_norm_dps[i] < p.gyr_norm_max_dps
-    }));
+    out.still.extend(
+        (0..n).map(|i| is_still(valid.get(i).copied().unwrap_or(true), acc_norm[i], acc_var[i], gyr_norm_dps[i], p)),
+    );
     runs_into(&out.still, c.min_stance, c.merge_gap, &mut out.stances);
     out.half_window = c.acc_var_half_window;
     out.min_samples = c.min_stance;
     if p.recover_missed {
         recover_missed(out, valid, rate_hz, params);
     }
+}
+
+/// Conditions 1–3 of one sample: valid, ‖a‖ (m/s²) within the band, the local variance of ‖a‖
+/// ((m/s²)²) and ‖ω‖ (deg/s) below their limits.
+pub fn is_still(
+    valid: bool,
+    acc_norm_mps2: f64,
+    acc_var: f64,
+    gyr_norm_dps: f64,
+    p: &crate::params::StanceParams,
+) -> bool {
+    valid
+        && acc_norm_mps2 >= p.acc_norm_min_mps2
+        && acc_norm_mps2 <= p.acc_norm_max_mps2
+        && acc_var < p.acc_var_max
+        && gyr_norm_dps < p.gyr_norm_max_dps
 }
 
 fn median_usize(mut v: Vec<usize>) -> f64 {
@@ -138,22 +150,8 @@ fn median_usize(mut v: Vec<usize>) -> f64 {
 /// the relaxed thresholds, and inserted as a [`Stance::recovered`] stance. Repeated (up to 3 passes) for
 /// strides that merged more than two. Needs ≥ 4 detected stances for the medians.
 pub fn recover_missed(out: &mut StanceDetection, valid: &[bool], rate_hz: f64, params: &Params) {
-    let p = &params.stance;
-    let relax = p.recovery_relax;
-    let ratio = p.stride_duration_ratio;
+    let rec = Recovery::new(params, rate_hz);
     let n = out.gyr_norm_dps.len();
-    let w = ((p.min_duration_s / relax) * rate_hz).round().max(1.0) as usize;
-    let centre = 0.5 * (p.acc_norm_min_mps2 + p.acc_norm_max_mps2);
-    let half = 0.5 * (p.acc_norm_max_mps2 - p.acc_norm_min_mps2) * relax;
-    let (a_lo, a_hi) = (centre - half, centre + half);
-    let (gyr_max, var_max) = (p.gyr_norm_max_dps * relax, p.acc_var_max * relax);
-    let ok = |i: usize| -> bool {
-        valid.get(i).copied().unwrap_or(true)
-            && out.gyr_norm_dps[i] < gyr_max
-            && out.acc_norm_mps2[i] >= a_lo
-            && out.acc_norm_mps2[i] <= a_hi
-            && out.acc_var[i] < var_max
-    };
     for _pass in 0..3 {
         let st = &out.stances;
         if st.len() < 4 {
@@ -164,65 +162,133 @@ pub fn recover_missed(out: &mut StanceDetection, valid: &[bool], rate_hz: f64, p
         if d_med <= 0.0 || g_med <= 0.0 {
             return;
         }
-        let min_swing = (g_med / ratio).ceil() as usize;
-        let min_half = (d_med / ratio).ceil() as usize;
-        let mut found = Vec::new();
-        for pair in st.windows(2) {
-            let (s0, s1) = (pair[0], pair[1]);
-            if ((s1.mid - s0.mid) as f64) <= ratio * d_med || ((s1.start - s0.end - 1) as f64) <= ratio * g_med {
-                continue;
-            }
-            let lo = (s0.end + 1 + min_swing).max(s0.mid + min_half);
-            let hi = (s1.start.saturating_sub(min_swing)).min(s1.mid.saturating_sub(min_half)).min(n);
-            if hi < lo + w {
-                continue;
-            }
-            // Sliding sums over [i, i + w).
-            let (mut sg, mut sa, mut sv) = (0.0, 0.0, 0.0);
-            for j in lo..lo + w {
-                sg += out.gyr_norm_dps[j];
-                sa += out.acc_norm_mps2[j];
-                sv += out.acc_var[j];
-            }
-            let wf = w as f64;
-            let mut best: Option<(usize, f64)> = None;
-            let mut i = lo;
-            loop {
-                let (mg, ma, mv) = (sg / wf, sa / wf, sv / wf);
-                let all_valid = (i..i + w).all(|j| valid.get(j).copied().unwrap_or(true));
-                if mg < gyr_max
-                    && ma >= a_lo
-                    && ma <= a_hi
-                    && mv < var_max
-                    && all_valid
-                    && best.is_none_or(|(_, b)| mg < b)
-                {
-                    best = Some((i, mg));
-                }
-                if i + w >= hi {
-                    break;
-                }
-                sg += out.gyr_norm_dps[i + w] - out.gyr_norm_dps[i];
-                sa += out.acc_norm_mps2[i + w] - out.acc_norm_mps2[i];
-                sv += out.acc_var[i + w] - out.acc_var[i];
-                i += 1;
-            }
-            if let Some((i, _)) = best {
-                let (mut a, mut b) = (i, i + w - 1);
-                while a > lo && ok(a - 1) {
-                    a -= 1;
-                }
-                while b + 1 < hi && ok(b + 1) {
-                    b += 1;
-                }
-                found.push(Stance { start: a, end: b, mid: (a + b) / 2, split_from_previous: false, recovered: true });
-            }
-        }
+        let (gyr, acc, var) = (&out.gyr_norm_dps, &out.acc_norm_mps2, &out.acc_var);
+        let found: Vec<Stance> = st
+            .windows(2)
+            .filter_map(|pair| {
+                rec.in_pair(
+                    &pair[0],
+                    &pair[1],
+                    d_med,
+                    g_med,
+                    n,
+                    |j| gyr[j],
+                    |j| acc[j],
+                    |j| var[j],
+                    |j| valid.get(j).copied().unwrap_or(true),
+                )
+            })
+            .collect();
         if found.is_empty() {
             return;
         }
         out.stances.extend(found);
         out.stances.sort_by_key(|s| s.start);
+    }
+}
+
+/// The relaxed thresholds of [`recover_missed`] at one sample rate, and its search inside one stride.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Recovery {
+    /// Window length, samples.
+    pub w: usize,
+    /// ‖a‖ band, m/s².
+    pub acc_lo_mps2: f64,
+    pub acc_hi_mps2: f64,
+    /// ‖ω‖ limit, deg/s.
+    pub gyr_max_dps: f64,
+    /// Local-variance limit, (m/s²)².
+    pub var_max: f64,
+    /// `stance.stride_duration_ratio`.
+    pub ratio: f64,
+}
+
+impl Recovery {
+    pub fn new(params: &Params, rate_hz: f64) -> Recovery {
+        let p = &params.stance;
+        let relax = p.recovery_relax;
+        let centre = 0.5 * (p.acc_norm_min_mps2 + p.acc_norm_max_mps2);
+        let half = 0.5 * (p.acc_norm_max_mps2 - p.acc_norm_min_mps2) * relax;
+        Recovery {
+            w: ((p.min_duration_s / relax) * rate_hz).round().max(1.0) as usize,
+            acc_lo_mps2: centre - half,
+            acc_hi_mps2: centre + half,
+            gyr_max_dps: p.gyr_norm_max_dps * relax,
+            var_max: p.acc_var_max * relax,
+            ratio: p.stride_duration_ratio,
+        }
+    }
+
+    /// The missed mid-stance between the consecutive stances `s0` and `s1`, given the medians of the
+    /// midpoint-to-midpoint distance `d_med` and of the swing length `g_med` (samples), the signal length
+    /// `n` (samples known) and the per-sample ‖ω‖ (deg/s), ‖a‖ (m/s²), local variance and validity: `None`
+    /// when the stride is not too long or no window meets the relaxed thresholds ([`recover_missed`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn in_pair(
+        &self,
+        s0: &Stance,
+        s1: &Stance,
+        d_med: f64,
+        g_med: f64,
+        n: usize,
+        gyr_dps: impl Fn(usize) -> f64,
+        acc_norm_mps2: impl Fn(usize) -> f64,
+        acc_var: impl Fn(usize) -> f64,
+        valid: impl Fn(usize) -> bool,
+    ) -> Option<Stance> {
+        let Recovery { w, acc_lo_mps2: a_lo, acc_hi_mps2: a_hi, gyr_max_dps: gyr_max, var_max, ratio } = *self;
+        let min_swing = (g_med / ratio).ceil() as usize;
+        let min_half = (d_med / ratio).ceil() as usize;
+        let (s0, s1) = (*s0, *s1);
+        if ((s1.mid - s0.mid) as f64) <= ratio * d_med || ((s1.start - s0.end - 1) as f64) <= ratio * g_med {
+            return None;
+        }
+        let lo = (s0.end + 1 + min_swing).max(s0.mid + min_half);
+        let hi = (s1.start.saturating_sub(min_swing)).min(s1.mid.saturating_sub(min_half)).min(n);
+        if hi < lo + w {
+            return None;
+        }
+        let ok = |i: usize| -> bool {
+            valid(i)
+                && gyr_dps(i) < gyr_max
+                && acc_norm_mps2(i) >= a_lo
+                && acc_norm_mps2(i) <= a_hi
+                && acc_var(i) < var_max
+        };
+        // Sliding sums over [i, i + w).
+        let (mut sg, mut sa, mut sv) = (0.0, 0.0, 0.0);
+        for j in lo..lo + w {
+            sg += gyr_dps(j);
+            sa += acc_norm_mps2(j);
+            sv += acc_var(j);
+        }
+        let wf = w as f64;
+        let mut best: Option<(usize, f64)> = None;
+        let mut i = lo;
+        loop {
+            let (mg, ma, mv) = (sg / wf, sa / wf, sv / wf);
+            let all_valid = (i..i + w).all(&valid);
+            if mg < gyr_max && ma >= a_lo && ma <= a_hi && mv < var_max && all_valid && best.is_none_or(|(_, b)| mg < b)
+            {
+                best = Some((i, mg));
+            }
+            if i + w >= hi {
+                break;
+            }
+            sg += gyr_dps(i + w) - gyr_dps(i);
+            sa += acc_norm_mps2(i + w) - acc_norm_mps2(i);
+            sv += acc_var(i + w) - acc_var(i);
+            i += 1;
+        }
+        let (i, _) = best?;
+        let (mut a, mut b) = (i, i + w - 1);
+        while a > lo && ok(a - 1) {
+            a -= 1;
+        }
+        while b + 1 < hi && ok(b + 1) {
+            b += 1;
+        }
+        Some(Stance { start: a, end: b, mid: (a + b) / 2, split_from_previous: false, recovered: true })
     }
 }
 
@@ -236,22 +302,64 @@ pub fn runs(still: &[bool], min_len: usize, merge_gap: usize) -> Vec<Stance> {
 
 fn runs_into(still: &[bool], min_len: usize, merge_gap: usize, out: &mut Vec<Stance>) {
     out.clear();
-    let mut i = 0;
-    let n = still.len();
-    while i < n {
-        if !still[i] {
-            i += 1;
-            continue;
+    let mut t = RunTracker::default();
+    for (i, &s) in still.iter().enumerate() {
+        out.extend(t.push(i, s, min_len, merge_gap));
+    }
+    out.extend(t.finish(still.len(), min_len, merge_gap));
+}
+
+/// Condition 4 one sample at a time: the still runs of at least `min_len` samples, each returned when it
+/// ends (by [`Self::push`] at the first sample that is not still, by [`Self::finish`] at the end of the
+/// signal), marked `split_from_previous` when it starts fewer than `merge_gap` samples after the previous
+/// stance ([`runs`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RunTracker {
+    /// First sample of the still run in progress.
+    run_start: Option<usize>,
+    /// Last sample of the previous stance.
+    prev_end: Option<usize>,
+}
+
+impl RunTracker {
+    /// Feed sample `i` (0, 1, 2, …) and whether it is still; returns the stance that ended at `i − 1`.
+    pub fn push(&mut self, i: usize, still: bool, min_len: usize, merge_gap: usize) -> Option<Stance> {
+        match (still, self.run_start) {
+            (true, None) => {
+                self.run_start = Some(i);
+                None
+            }
+            (false, Some(start)) => {
+                self.run_start = None;
+                self.close(start, i - 1, min_len, merge_gap)
+            }
+            _ => None,
         }
-        let start = i;
-        while i < n && still[i] {
-            i += 1;
+    }
+
+    /// The signal ended after `n` samples: the stance running to its last sample, if any.
+    pub fn finish(&mut self, n: usize, min_len: usize, merge_gap: usize) -> Option<Stance> {
+        let start = self.run_start.take()?;
+        self.close(start, n - 1, min_len, merge_gap)
+    }
+
+    /// First sample of the still run in progress.
+    pub fn current_start(&self) -> Option<usize> {
+        self.run_start
+    }
+
+    /// Last sample of the previous stance.
+    pub fn prev_end(&self) -> Option<usize> {
+        self.prev_end
+    }
+
+    fn close(&mut self, start: usize, end: usize, min_len: usize, merge_gap: usize) -> Option<Stance> {
+        if end + 1 - start < min_len {
+            return None;
         }
-        let end = i - 1;
-        if end + 1 - start >= min_len {
-            let split = out.last().is_some_and(|prev| start - prev.end - 1 < merge_gap);
-            out.push(Stance { start, end, mid: (start + end) / 2, split_from_previous: split, recovered: false });
-        }
+        let split = self.prev_end.is_some_and(|pe| start - pe - 1 < merge_gap);
+        self.prev_end = Some(end);
+        Some(Stance { start, end, mid: (start + end) / 2, split_from_previous: split, recovered: false })
     }
 }
 

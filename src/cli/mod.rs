@@ -12,6 +12,7 @@ pub mod mocap;
 pub mod params_cmd;
 pub mod review;
 pub mod simulate;
+pub mod stream;
 pub mod validate;
 
 /// Foot Progression Angle from a single foot-worn IMU, validated against optical motion capture.
@@ -39,6 +40,9 @@ pub enum Command {
     /// The optical FPA of every stride of a mocap file (C3D, Qualisys TSV, marker CSV), no IMU; beside
     /// Vicon Plug-in Gait's foot progression angles when the C3D holds them.
     Mocap(mocap::Args),
+    /// Replay a recording through the streaming (real-time) estimator, each stride's FPA as soon as it is
+    /// known; or read DOT CSV lines from standard input (`-`).
+    Stream(stream::Args),
     /// Make one figure (SVG and PNG).
     Figure(figure::Args),
     /// List, add or remove reviewer exclusions (`review.toml`: strides left out of the statistics).
@@ -72,6 +76,7 @@ pub fn main() -> i32 {
         Some(Command::Simulate(a)) => simulate::run(&a),
         Some(Command::Validate(a)) => validate::run(&a),
         Some(Command::Mocap(a)) => mocap::run(&a),
+        Some(Command::Stream(a)) => stream::run(&a),
         Some(Command::Figure(a)) => figure::run(&a),
         Some(Command::Review(a)) => review::run(&a),
         Some(Command::Gui(a)) => run_gui(a.path),

@@ -23,6 +23,7 @@
 //! the foot has landed, before the next mid-stance ends.
 
 use super::{Stride, Traces};
+use crate::signal::inertial::SampleSource;
 use crate::signal::window::{hann_smooth_vectors, HannScratch};
 use crate::signal::InertialSignals;
 use crate::stance::StanceDetection;
@@ -74,11 +75,23 @@ pub fn angular_acceleration_s(gyr_s_radps: &[Vector3<f64>], rate_hz: f64, i: usi
 }
 
 /// The specific force of sample `i` carried from the sensor to the point P (`lever_s` = P → sensor in
-/// S): `f_P = f_S − α × r − ω × (ω × r)`, S, m/s².
-pub fn transported_specific_force_s(sig: &InertialSignals, i: usize, lever_s: &Vector3<f64>) -> Vector3<f64> {
-    let w = sig.gyr_s_radps[i];
-    let al = angular_acceleration_s(&sig.gyr_s_radps, sig.rate_hz, i);
-    sig.acc_s_mps2[i] - al.cross(lever_s) - w.cross(&w.cross(lever_s))
+/// S): `f_P = f_S − α × r − ω × (ω × r)`, S, m/s². α is the central difference of the gyroscope (one-sided
+/// at the ends of the samples known), so sample `i + 1` must be known.
+pub fn transported_specific_force_s<S: SampleSource + ?Sized>(
+    sig: &S,
+    i: usize,
+    lever_s: &Vector3<f64>,
+) -> Vector3<f64> {
+    let w = sig.gyr_s(i);
+    let n = sig.len_known();
+    let al = if n < 2 {
+        Vector3::zeros()
+    } else {
+        let lo = i.saturating_sub(1);
+        let hi = (i + 1).min(n - 1);
+        (sig.gyr_s(hi) - sig.gyr_s(lo)) * (sig.rate_hz() / (hi - lo) as f64)
+    };
+    sig.acc_s(i) - al.cross(lever_s) - w.cross(&w.cross(lever_s))
 }
 
 /// Working buffers for [`pdp_of_stride`].
@@ -107,9 +120,9 @@ pub struct StrideSpan {
 }
 
 /// The PDP of one stride with heading `psi_rad` (the heading reset: F = Rz(−ψ)·L), toe-out sign `sgn`.
-pub fn pdp_of_stride(
-    sig: &InertialSignals,
-    det: &StanceDetection,
+pub fn pdp_of_stride<S: SampleSource + ?Sized>(
+    sig: &S,
+    in_stance: &dyn Fn(usize) -> bool,
     span: StrideSpan,
     psi_rad: f64,
     sgn: f64,
@@ -121,10 +134,10 @@ pub fn pdp_of_stride(
     scratch.free.clear();
     for i in a..=b {
         // Increments (DOT dv) are expressed in the sensor frame at the start of their interval.
-        let q = if sig.acc_from_increments { sig.quat_ls[i.max(1) - 1] } else { sig.quat_ls[i] };
+        let q = if sig.acc_from_increments() { sig.quat_ls(i.max(1) - 1) } else { sig.quat_ls(i) };
         let f_s = match &opts.lever_s_m {
             Some(r) => transported_specific_force_s(sig, i, r),
-            None => sig.acc_s_mps2[i],
+            None => sig.acc_s(i),
         };
         let mut af = r_fl * (q * f_s);
         af.z -= opts.gravity_mps2;
@@ -141,7 +154,7 @@ pub fn pdp_of_stride(
     };
     let mut best: Option<(usize, f64)> = None;
     for i in lo..swing_hi {
-        if det.in_stance(i) {
+        if in_stance(i) {
             continue;
         }
         let ax = scratch.smooth[i - a].x;
@@ -171,24 +184,40 @@ pub fn apply(
     let mut scratch = PdpScratch::default();
     for (k, s) in strides.iter_mut().enumerate() {
         let (s0_end, s1_start) = bounding_stances(det, s.start, s.end);
-        let span =
-            StrideSpan { a: s.start, b: s.end, swing_lo: s0_end.max(s.start) + 1, swing_hi: s1_start.min(s.end) };
-        let r = pdp_of_stride(sig, det, span, s.heading_l_deg.to_radians(), sgn, opts, &mut scratch);
-        s.pdp_sample = r.map(|r| r.sample);
-        s.pdp_acc_f_mps2 = r.map(|r| r.acc_f_mps2);
-        s.fpa_pdp_deg = r.map(|r| r.fpa_deg);
-        let has_flag = s.flags.contains(&super::StrideFlag::NoPdp);
-        if r.is_none() && !has_flag {
-            s.flags.push(super::StrideFlag::NoPdp);
-            s.flags.sort();
-        } else if r.is_some() && has_flag {
-            s.flags.retain(|f| *f != super::StrideFlag::NoPdp);
-        }
+        apply_to_stride(sig, &|i| det.in_stance(i), s0_end, s1_start, s, sgn, opts, &mut scratch);
         if let (Some(&o0), Some(&o1)) = (traces.offsets.get(k), traces.offsets.get(k + 1)) {
             if o1 - o0 == scratch.smooth.len() {
                 traces.free_acc_smooth_f_mps2[o0..o1].copy_from_slice(&scratch.smooth);
             }
         }
+    }
+}
+
+/// The corrected PDP of one stride (`s0_end`: the last sample of the stance it starts in, `s1_start` the
+/// first of the stance it ends in), replacing its PDP fields and the `no-pdp` flag; the smoothed
+/// acceleration it used is left in `scratch` ([`PdpScratch::smoothed`]).
+#[allow(clippy::too_many_arguments)]
+pub fn apply_to_stride<S: SampleSource + ?Sized>(
+    sig: &S,
+    in_stance: &dyn Fn(usize) -> bool,
+    s0_end: usize,
+    s1_start: usize,
+    s: &mut Stride,
+    sgn: f64,
+    opts: &PdpOptions,
+    scratch: &mut PdpScratch,
+) {
+    let span = StrideSpan { a: s.start, b: s.end, swing_lo: s0_end.max(s.start) + 1, swing_hi: s1_start.min(s.end) };
+    let r = pdp_of_stride(sig, in_stance, span, s.heading_l_deg.to_radians(), sgn, opts, scratch);
+    s.pdp_sample = r.map(|r| r.sample);
+    s.pdp_acc_f_mps2 = r.map(|r| r.acc_f_mps2);
+    s.fpa_pdp_deg = r.map(|r| r.fpa_deg);
+    let has_flag = s.flags.contains(&super::StrideFlag::NoPdp);
+    if r.is_none() && !has_flag {
+        s.flags.push(super::StrideFlag::NoPdp);
+        s.flags.sort();
+    } else if r.is_some() && has_flag {
+        s.flags.retain(|f| *f != super::StrideFlag::NoPdp);
     }
 }
 

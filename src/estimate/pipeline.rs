@@ -2,6 +2,7 @@
 
 use super::{Estimate, EstimateInput, Stride, StrideFlag};
 use crate::error::{Error, Result};
+use crate::signal::inertial::SampleSource;
 use crate::signal::window::hann_smooth_vectors;
 use crate::stance::{self, Stance};
 use nalgebra::{Rotation3, Vector3};
@@ -35,19 +36,10 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
         )));
     }
     let rate = sig.rate_hz;
-    let counts = params.samples(rate);
+    let setup = StrideSetup::new(rate, sensor_to_foot, side, params);
+    let counts = setup.counts;
     let mut det = std::mem::take(&mut out.stance);
     stance::detect_into(&sig.acc_s_mps2, &sig.gyr_s_radps, &sig.valid, rate, params, &mut det);
-
-    // Foot-in-L rotation per sample is needed only inside strides; the specific force in L is
-    // computed once per sample: f_L = R_LS · a_S. The foot's x axis in L at stride starts comes from
-    // R_LS · R_SF · e_x.
-    let r_sf = sensor_to_foot.r_fs.inverse();
-    let foot_x_in_s = r_sf * Vector3::x();
-    let heading_at = |i: usize| -> f64 {
-        let x_l = sig.quat_ls[i] * foot_x_in_s;
-        x_l.y.atan2(x_l.x)
-    };
 
     let stances = &det.stances;
     let n_strides = stances.len().saturating_sub(1);
@@ -58,206 +50,39 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     tr.clear();
     tr.offsets.push(0);
     let mut scratch = std::mem::take(&mut out.scratch);
-    let g = params.trajectory.gravity_mps2;
-    let dt = 1.0 / rate;
     let psi_first =
-        stances.first().map(|s| heading_at(s.mid.max(s.end.saturating_sub(counts.max_stance_lead)))).unwrap_or(0.0);
+        stances.first().map(|s| setup.heading_rad(sig, s.mid.max(s.end.saturating_sub(counts.max_stance_lead))));
     let mut durations = std::mem::take(&mut scratch.durations);
     durations.clear();
     durations.extend(stances.windows(2).map(|w| {
-        let a = w[0].mid.max(w[0].end.saturating_sub(counts.max_stance_lead));
-        let b = w[1].mid.min(w[1].start + counts.max_stance_lead);
+        let (a, b) = setup.span(&w[0], &w[1]);
         sig.time_s[b] - sig.time_s[a]
     }));
-    let sgn = side.sign();
-    // Lever-arm correction: the heel→sensor vector in S (R_SF·r_F); R_LF(i)·r_F = R_LS(i)·(R_SF·r_F).
-    // Without a known position the lever-arm corrections use the default one (analysis warns).
-    let sensor_f = {
-        let r = params.trajectory.sensor_position_in_foot_m.unwrap_or(crate::params::DEFAULT_SENSOR_POSITION_IN_FOOT_M);
-        Vector3::new(r[0], r[1], r[2])
-    };
-    let lever_s = (params.trajectory.lever_arm_correction && params.method.trajectory()).then(|| r_sf * sensor_f);
-
     for (k, w) in stances.windows(2).enumerate() {
-        let (s0, s1): (&Stance, &Stance) = (&w[0], &w[1]);
-        // Mid-stance midpoints, but no more than `max_stance_lead` samples into a (standing) stance.
-        let a = s0.mid.max(s0.end.saturating_sub(counts.max_stance_lead));
-        let b = s1.mid.min(s1.start + counts.max_stance_lead);
-        let psi = match (params.heading_reset, params.heading_reference) {
-            (false, _) => psi_first,
-            (true, crate::params::HeadingReference::Midpoint) => heading_at(a),
-            (true, crate::params::HeadingReference::StanceMean) => {
-                super::turns::mean_heading_rad(s0.start..=s0.end, &heading_at)
-            }
-        };
-        let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
-        let base = tr.free_acc_f_mps2.len();
-        // Free acceleration in F.
-        // Increments (DOT dv) are expressed in the sensor frame at the start of their interval.
-        let q_lo = if sig.acc_from_increments { a.max(1) - 1 } else { a };
-        let qs = &sig.quat_ls[q_lo..q_lo + (b + 1 - a)];
-        for (q, acc_s) in qs.iter().zip(&sig.acc_s_mps2[a..=b]) {
-            let mut af = r_fl * (q * acc_s);
-            af.z -= g;
-            tr.free_acc_f_mps2.push(af);
-        }
-        let m = b + 1 - a;
-        // Velocity from rest, eq. 6.5 (increments: exact strapdown sum; instantaneous specific force:
-        // trapezoidal rule), then the linear drift removal of eq. 6.6–6.7.
-        let mut v = Vector3::zeros();
-        tr.vel_raw_f_mps.push(v);
-        for i in 1..m {
-            if sig.acc_from_increments {
-                v += tr.free_acc_f_mps2[base + i] * dt;
-            } else {
-                v += (tr.free_acc_f_mps2[base + i - 1] + tr.free_acc_f_mps2[base + i]) * (0.5 * dt);
-            }
-            tr.vel_raw_f_mps.push(v);
-        }
-        let v0 = tr.vel_raw_f_mps[base];
-        let vd = (tr.vel_raw_f_mps[base + m - 1] - v0) / (m - 1).max(1) as f64;
-        let mut p = Vector3::zeros();
-        let mut prev = Vector3::zeros();
-        for i in 0..m {
-            let vc = tr.vel_raw_f_mps[base + i] - v0 - vd * i as f64;
-            if i > 0 {
-                p += (prev + vc) * (0.5 * dt);
-            }
-            prev = vc;
-            tr.vel_f_mps.push(vc);
-            tr.pos_f_m.push(p);
-        }
-        // Hanning-smoothed free acceleration over the stride (edge-renormalised).
-        hann_smooth_vectors(
-            &tr.free_acc_f_mps2[base..base + m],
-            counts.hanning_len,
+        let mut stride = compute_stride(
+            sig,
+            &sig.gaps,
+            &setup,
+            params,
+            StridePair { k, s0: &w[0], s1: &w[1], psi_first_rad: psi_first.unwrap_or(0.0) },
+            &|i| det.in_stance(i),
+            &mut tr,
             &mut scratch.hann,
-            &mut tr.free_acc_smooth_f_mps2,
         );
-
-        // PDP: swing = samples between the two stances; second half; strongest deceleration along x.
-        let swing_lo = s0.end.max(a) + 1;
-        let swing_hi = s1.start.min(b); // exclusive
-        let mut flags = Vec::new();
-        let (mut pdp_sample, mut pdp_acc, mut fpa_pdp) = (None, None, None);
-        if params.method.pdp() {
-            if swing_hi > swing_lo + 1 {
-                let half_lo = swing_lo + (swing_hi - swing_lo) / 2;
-                let mut best: Option<(usize, f64)> = None;
-                for i in half_lo..swing_hi {
-                    if det.in_stance(i) {
-                        continue;
-                    }
-                    let ax = tr.free_acc_smooth_f_mps2[base + i - a].x;
-                    if best.is_none_or(|(_, bx)| ax < bx) {
-                        best = Some((i, ax));
-                    }
-                }
-                if let Some((i, _)) = best {
-                    let acc = tr.free_acc_smooth_f_mps2[base + i - a];
-                    if acc.x.abs() > 1e-9 {
-                        pdp_sample = Some(i);
-                        pdp_acc = Some(acc);
-                        fpa_pdp = Some((sgn * acc.y / acc.x).atan().to_degrees());
-                    }
-                }
-            }
-            if fpa_pdp.is_none() {
-                flags.push(StrideFlag::NoPdp);
-            }
-        }
-        let end = tr.pos_f_m[base + m - 1];
-        // The walking vector: the sensor's displacement, or the heel's with the lever-arm correction.
-        let walk = match &lever_s {
-            Some(ls) => super::heel_walking_vector_f(&end, &r_fl, &(sig.quat_ls[a] * ls), &(sig.quat_ls[b] * ls)),
-            None => end,
-        };
-        let len = (walk.x * walk.x + walk.y * walk.y).sqrt();
-        let fpa_traj = if params.method.trajectory() {
-            if len >= 0.1 {
-                Some((sgn * walk.y).atan2(walk.x).to_degrees())
-            } else {
-                flags.push(StrideFlag::NoDisplacement);
-                None
-            }
-        } else {
-            None
-        };
-        if s0.recovered || s1.recovered {
-            flags.push(StrideFlag::Recovered);
-        }
-        if s1.split_from_previous || s0.split_from_previous && k == 0 {
-            flags.push(StrideFlag::SplitStance);
-        }
-        // Neighbour-relative duration check: median of up to 3 strides either side.
-        let lo = k.saturating_sub(3);
-        let hi = (k + 4).min(durations.len());
-        let mut nb = [0.0f64; 6];
-        let mut cnt = 0;
-        for j in (lo..hi).filter(|&j| j != k) {
-            nb[cnt] = durations[j];
-            cnt += 1;
-        }
-        if cnt > 0 {
-            let nb = &mut nb[..cnt];
-            nb.sort_by(f64::total_cmp);
-            let med = if cnt % 2 == 1 { nb[cnt / 2] } else { 0.5 * (nb[cnt / 2 - 1] + nb[cnt / 2]) };
-            let r = params.stance.stride_duration_ratio;
-            if durations[k] < med / r {
-                flags.push(StrideFlag::Short);
-            } else if durations[k] > med * r {
-                flags.push(StrideFlag::Long);
-            }
-        }
-        if super::gap_matters(&sig.gaps, a, b, pdp_sample, rate, |i| det.in_stance(i), params) {
-            flags.push(StrideFlag::AcrossGap);
-        }
-        if let (Some(p), Some(t)) = (fpa_pdp, fpa_traj) {
-            if super::plausibility::angle_diff_deg(p, t).abs() > params.plausibility.max_pdp_traj_diff_deg {
-                flags.push(StrideFlag::PdpTrajDisagree);
-            }
-        }
-        if sig.valid[a..=b].iter().any(|v| !v) {
-            flags.push(StrideFlag::InvalidSamples);
-        }
-        flags.sort();
-        flags.dedup();
-        strides.push(Stride {
-            index: k,
-            start: a,
-            end: b,
-            t_start_s: sig.time_s[a],
-            t_end_s: sig.time_s[b],
-            fpa_pdp_deg: fpa_pdp,
-            fpa_traj_deg: fpa_traj,
-            pdp_sample,
-            pdp_acc_f_mps2: pdp_acc,
-            end_pos_f_m: end,
-            stride_length_m: len,
-            heading_l_deg: psi.to_degrees(),
-            flags,
-        });
+        stride.flags.extend(duration_flag(&durations, k, params.stance.stride_duration_ratio));
+        stride.flags.sort();
+        stride.flags.dedup();
+        strides.push(stride);
         tr.offsets.push(tr.free_acc_f_mps2.len());
     }
     scratch.durations = durations;
     // fpalab's additions to the thesis (each off in the thesis parameter set): the corrected PDP and
     // the published search window, turn flags, step-to-step smoothing.
-    if params.method.pdp() && (params.pdp.lever_arm_correction || params.pdp.search_start_fraction > 0.0) {
-        let p = params.pdp.foot_point_m.unwrap_or(crate::params::DEFAULT_PDP_FOOT_POINT_M);
-        let opts = super::pdp_corrected::PdpOptions {
-            hanning_len: counts.hanning_len,
-            search: if params.pdp.search_start_fraction > 0.0 {
-                super::pdp_corrected::PdpSearch::FromStrideFraction(params.pdp.search_start_fraction)
-            } else {
-                super::pdp_corrected::PdpSearch::SecondHalfOfSwing
-            },
-            lever_s_m: params.pdp.lever_arm_correction.then(|| r_sf * (sensor_f - Vector3::new(p[0], p[1], p[2]))),
-            gravity_mps2: g,
-        };
-        super::pdp_corrected::apply(sig, &det, &mut strides, &mut tr, sgn, &opts);
+    if let Some(opts) = setup.pdp_options(params) {
+        super::pdp_corrected::apply(sig, &det, &mut strides, &mut tr, setup.sgn, &opts);
     }
     if params.turns.detect {
-        super::turns::flag(sig, &foot_x_in_s, &mut strides, params);
+        super::turns::flag(sig, &setup.foot_x_in_s, &mut strides, params);
     }
     super::turns::smooth_steps(&mut strides, params.step_smoothing_alpha);
     out.side = side;
@@ -270,4 +95,289 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     out.scratch = scratch;
     out.sensor_to_foot = sensor_to_foot.clone();
     Ok(())
+}
+
+/// What every stride of a run shares: the rate-dependent sample counts, the calibration's foot axes,
+/// the lever arms and the toe-out sign. Built once per trial (batch) or per stream.
+#[derive(Debug, Clone, Copy)]
+pub struct StrideSetup {
+    pub counts: crate::params::SampleCounts,
+    /// `R_SF`: foot-frame vectors into the sensor frame.
+    pub r_sf: Rotation3<f64>,
+    /// The foot's x axis in the sensor frame S.
+    pub foot_x_in_s: Vector3<f64>,
+    /// The sensor position in the foot frame F used by the lever-arm corrections, m.
+    pub sensor_f_m: Vector3<f64>,
+    /// Trajectory lever-arm correction: heel → sensor in S (`R_SF·r_F`), m; `None` when off.
+    pub lever_s_m: Option<Vector3<f64>>,
+    /// `+1` right foot, `−1` left (toe-out positive).
+    pub sgn: f64,
+    /// Gravity removed in F, m/s².
+    pub g_mps2: f64,
+    /// Sample interval, s.
+    pub dt_s: f64,
+}
+
+impl StrideSetup {
+    pub fn new(
+        rate_hz: f64,
+        sensor_to_foot: &crate::calibration::SensorToFoot,
+        side: crate::model::Side,
+        params: &crate::params::Params,
+    ) -> Self {
+        let counts = params.samples(rate_hz);
+        // Foot-in-L rotation per sample is needed only inside strides; the specific force in L is
+        // computed once per sample: f_L = R_LS · a_S. The foot's x axis in L at stride starts comes from
+        // R_LS · R_SF · e_x.
+        let r_sf = sensor_to_foot.r_fs.inverse();
+        let foot_x_in_s = r_sf * Vector3::x();
+        // Lever-arm correction: the heel→sensor vector in S (R_SF·r_F); R_LF(i)·r_F = R_LS(i)·(R_SF·r_F).
+        // Without a known position the lever-arm corrections use the default one (analysis warns).
+        let sensor_f_m = {
+            let r =
+                params.trajectory.sensor_position_in_foot_m.unwrap_or(crate::params::DEFAULT_SENSOR_POSITION_IN_FOOT_M);
+            Vector3::new(r[0], r[1], r[2])
+        };
+        let lever_s_m =
+            (params.trajectory.lever_arm_correction && params.method.trajectory()).then(|| r_sf * sensor_f_m);
+        StrideSetup {
+            counts,
+            r_sf,
+            foot_x_in_s,
+            sensor_f_m,
+            lever_s_m,
+            sgn: side.sign(),
+            g_mps2: params.trajectory.gravity_mps2,
+            dt_s: 1.0 / rate_hz,
+        }
+    }
+
+    /// The foot's heading in L at sample `i` (yaw of its x axis from east), rad.
+    pub fn heading_rad<S: SampleSource + ?Sized>(&self, sig: &S, i: usize) -> f64 {
+        let x_l = sig.quat_ls(i) * self.foot_x_in_s;
+        x_l.y.atan2(x_l.x)
+    }
+
+    /// A stride's first and last sample between two consecutive stances: the mid-stance midpoints, but no
+    /// more than `max_stance_lead` samples into a (standing) stance.
+    pub fn span(&self, s0: &Stance, s1: &Stance) -> (usize, usize) {
+        let lead = self.counts.max_stance_lead;
+        (s0.mid.max(s0.end.saturating_sub(lead)), s1.mid.min(s1.start + lead))
+    }
+
+    /// The corrected-PDP options, `None` when the parameters ask for the thesis PDP.
+    pub fn pdp_options(&self, params: &crate::params::Params) -> Option<super::pdp_corrected::PdpOptions> {
+        if !(params.method.pdp() && (params.pdp.lever_arm_correction || params.pdp.search_start_fraction > 0.0)) {
+            return None;
+        }
+        let p = params.pdp.foot_point_m.unwrap_or(crate::params::DEFAULT_PDP_FOOT_POINT_M);
+        Some(super::pdp_corrected::PdpOptions {
+            hanning_len: self.counts.hanning_len,
+            search: if params.pdp.search_start_fraction > 0.0 {
+                super::pdp_corrected::PdpSearch::FromStrideFraction(params.pdp.search_start_fraction)
+            } else {
+                super::pdp_corrected::PdpSearch::SecondHalfOfSwing
+            },
+            lever_s_m: params
+                .pdp
+                .lever_arm_correction
+                .then(|| self.r_sf * (self.sensor_f_m - Vector3::new(p[0], p[1], p[2]))),
+            gravity_mps2: self.g_mps2,
+        })
+    }
+}
+
+/// One stride to compute: its number `k`, its two bounding stances and the heading of the first stride
+/// (used for every stride when `heading_reset` is off), rad.
+#[derive(Debug, Clone, Copy)]
+pub struct StridePair<'a> {
+    pub k: usize,
+    pub s0: &'a Stance,
+    pub s1: &'a Stance,
+    pub psi_first_rad: f64,
+}
+
+/// One stride of the thesis estimator (§6.2–6.3) from the samples `a..=b` between two consecutive
+/// stances: heading reset, free acceleration in F, velocity with the linear drift removal, position,
+/// Hanning-smoothed acceleration (appended to `tr`, without an offset), the thesis PDP, the trajectory
+/// FPA and every flag that needs this stride alone. The neighbour-relative duration flags
+/// ([`duration_flag`]) and the post passes (corrected PDP, turns, smoothing) are added by the caller;
+/// the flags are not yet sorted. `in_stance(i)` must be right for every sample of the stride.
+#[allow(clippy::too_many_arguments)]
+pub fn compute_stride<S: SampleSource + ?Sized>(
+    sig: &S,
+    gaps: &[crate::model::Gap],
+    setup: &StrideSetup,
+    params: &crate::params::Params,
+    pair: StridePair<'_>,
+    in_stance: &dyn Fn(usize) -> bool,
+    tr: &mut super::Traces,
+    hann: &mut crate::signal::window::HannScratch,
+) -> Stride {
+    let StridePair { k, s0, s1, psi_first_rad: psi_first } = pair;
+    let rate = sig.rate_hz();
+    let (g, dt, sgn, counts) = (setup.g_mps2, setup.dt_s, setup.sgn, setup.counts);
+    let (a, b) = setup.span(s0, s1);
+    let psi = match (params.heading_reset, params.heading_reference) {
+        (false, _) => psi_first,
+        (true, crate::params::HeadingReference::Midpoint) => setup.heading_rad(sig, a),
+        (true, crate::params::HeadingReference::StanceMean) => {
+            super::turns::mean_heading_rad(s0.start..=s0.end, &|i| setup.heading_rad(sig, i))
+        }
+    };
+    let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
+    let base = tr.free_acc_f_mps2.len();
+    // Free acceleration in F.
+    // Increments (DOT dv) are expressed in the sensor frame at the start of their interval.
+    let increments = sig.acc_from_increments();
+    let q_lo = if increments { a.max(1) - 1 } else { a };
+    for i in a..=b {
+        let mut af = r_fl * (sig.quat_ls(q_lo + (i - a)) * sig.acc_s(i));
+        af.z -= g;
+        tr.free_acc_f_mps2.push(af);
+    }
+    let m = b + 1 - a;
+    // Velocity from rest, eq. 6.5 (increments: exact strapdown sum; instantaneous specific force:
+    // trapezoidal rule), then the linear drift removal of eq. 6.6–6.7.
+    let mut v = Vector3::zeros();
+    tr.vel_raw_f_mps.push(v);
+    for i in 1..m {
+        if increments {
+            v += tr.free_acc_f_mps2[base + i] * dt;
+        } else {
+            v += (tr.free_acc_f_mps2[base + i - 1] + tr.free_acc_f_mps2[base + i]) * (0.5 * dt);
+        }
+        tr.vel_raw_f_mps.push(v);
+    }
+    let v0 = tr.vel_raw_f_mps[base];
+    let vd = (tr.vel_raw_f_mps[base + m - 1] - v0) / (m - 1).max(1) as f64;
+    let mut p = Vector3::zeros();
+    let mut prev = Vector3::zeros();
+    for i in 0..m {
+        let vc = tr.vel_raw_f_mps[base + i] - v0 - vd * i as f64;
+        if i > 0 {
+            p += (prev + vc) * (0.5 * dt);
+        }
+        prev = vc;
+        tr.vel_f_mps.push(vc);
+        tr.pos_f_m.push(p);
+    }
+    // Hanning-smoothed free acceleration over the stride (edge-renormalised).
+    hann_smooth_vectors(&tr.free_acc_f_mps2[base..base + m], counts.hanning_len, hann, &mut tr.free_acc_smooth_f_mps2);
+
+    // PDP: swing = samples between the two stances; second half; strongest deceleration along x.
+    let swing_lo = s0.end.max(a) + 1;
+    let swing_hi = s1.start.min(b); // exclusive
+    let mut flags = Vec::new();
+    let (mut pdp_sample, mut pdp_acc, mut fpa_pdp) = (None, None, None);
+    if params.method.pdp() {
+        if swing_hi > swing_lo + 1 {
+            let half_lo = swing_lo + (swing_hi - swing_lo) / 2;
+            let mut best: Option<(usize, f64)> = None;
+            for i in half_lo..swing_hi {
+                if in_stance(i) {
+                    continue;
+                }
+                let ax = tr.free_acc_smooth_f_mps2[base + i - a].x;
+                if best.is_none_or(|(_, bx)| ax < bx) {
+                    best = Some((i, ax));
+                }
+            }
+            if let Some((i, _)) = best {
+                let acc = tr.free_acc_smooth_f_mps2[base + i - a];
+                if acc.x.abs() > 1e-9 {
+                    pdp_sample = Some(i);
+                    pdp_acc = Some(acc);
+                    fpa_pdp = Some((sgn * acc.y / acc.x).atan().to_degrees());
+                }
+            }
+        }
+        if fpa_pdp.is_none() {
+            flags.push(StrideFlag::NoPdp);
+        }
+    }
+    let end = tr.pos_f_m[base + m - 1];
+    // The walking vector: the sensor's displacement, or the heel's with the lever-arm correction.
+    let walk = match &setup.lever_s_m {
+        Some(ls) => super::heel_walking_vector_f(&end, &r_fl, &(sig.quat_ls(a) * ls), &(sig.quat_ls(b) * ls)),
+        None => end,
+    };
+    let len = (walk.x * walk.x + walk.y * walk.y).sqrt();
+    let fpa_traj = if params.method.trajectory() {
+        if len >= 0.1 {
+            Some((sgn * walk.y).atan2(walk.x).to_degrees())
+        } else {
+            flags.push(StrideFlag::NoDisplacement);
+            None
+        }
+    } else {
+        None
+    };
+    if s0.recovered || s1.recovered {
+        flags.push(StrideFlag::Recovered);
+    }
+    if s1.split_from_previous || s0.split_from_previous && k == 0 {
+        flags.push(StrideFlag::SplitStance);
+    }
+    if super::gap_matters(gaps, a, b, pdp_sample, rate, in_stance, params) {
+        flags.push(StrideFlag::AcrossGap);
+    }
+    if let (Some(p), Some(t)) = (fpa_pdp, fpa_traj) {
+        if super::plausibility::angle_diff_deg(p, t).abs() > params.plausibility.max_pdp_traj_diff_deg {
+            flags.push(StrideFlag::PdpTrajDisagree);
+        }
+    }
+    if (a..=b).any(|i| !sig.valid(i)) {
+        flags.push(StrideFlag::InvalidSamples);
+    }
+    Stride {
+        index: k,
+        start: a,
+        end: b,
+        t_start_s: sig.time_s(a),
+        t_end_s: sig.time_s(b),
+        fpa_pdp_deg: fpa_pdp,
+        fpa_traj_deg: fpa_traj,
+        pdp_sample,
+        pdp_acc_f_mps2: pdp_acc,
+        end_pos_f_m: end,
+        stride_length_m: len,
+        heading_l_deg: psi.to_degrees(),
+        flags,
+    }
+}
+
+/// The neighbour-relative duration flag of stride `k` ([`StrideFlag::Short`] or [`StrideFlag::Long`]):
+/// its duration (s) against the median of up to 3 strides either side (`durations`, s, every stride of
+/// the trial — or at least strides `k − 3 … k + 3` where they exist, as `durations[k − offset]` with the
+/// first index `offset`), by the factor `ratio`. A stream knows it 3 strides after stride `k`.
+pub fn duration_flag(durations: &[f64], k: usize, ratio: f64) -> Option<StrideFlag> {
+    duration_flag_at(|j| durations[j], durations.len(), k, ratio)
+}
+
+/// As [`duration_flag`], with `duration(j)` for the strides `j < n` near `k` (`n` strides known).
+pub fn duration_flag_at(duration: impl Fn(usize) -> f64, n: usize, k: usize, ratio: f64) -> Option<StrideFlag> {
+    // Neighbour-relative duration check: median of up to 3 strides either side.
+    let lo = k.saturating_sub(3);
+    let hi = (k + 4).min(n);
+    let mut nb = [0.0f64; 6];
+    let mut cnt = 0;
+    for j in (lo..hi).filter(|&j| j != k) {
+        nb[cnt] = duration(j);
+        cnt += 1;
+    }
+    if cnt == 0 {
+        return None;
+    }
+    let nb = &mut nb[..cnt];
+    nb.sort_by(f64::total_cmp);
+    let med = if cnt % 2 == 1 { nb[cnt / 2] } else { 0.5 * (nb[cnt / 2 - 1] + nb[cnt / 2]) };
+    let dk = duration(k);
+    if dk < med / ratio {
+        Some(StrideFlag::Short)
+    } else if dk > med * ratio {
+        Some(StrideFlag::Long)
+    } else {
+        None
+    }
 }

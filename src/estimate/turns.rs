@@ -14,6 +14,7 @@
 
 use super::{Stride, StrideFlag};
 use crate::params::Params;
+use crate::signal::inertial::SampleSource;
 use crate::signal::InertialSignals;
 use nalgebra::Vector3;
 
@@ -29,8 +30,8 @@ pub fn wrap_deg(a: f64) -> f64 {
 
 /// The foot's heading in L (yaw of its x axis about z from east) at sample `i`, degrees;
 /// `foot_x_in_s` is the foot's x axis in the sensor frame.
-pub fn foot_heading_deg(sig: &InertialSignals, foot_x_in_s: &Vector3<f64>, i: usize) -> f64 {
-    let x = sig.quat_ls[i] * foot_x_in_s;
+pub fn foot_heading_deg<S: SampleSource + ?Sized>(sig: &S, foot_x_in_s: &Vector3<f64>, i: usize) -> f64 {
+    let x = sig.quat_ls(i) * foot_x_in_s;
     x.y.atan2(x.x).to_degrees()
 }
 
@@ -55,28 +56,36 @@ pub fn stride_yaw_changes_deg(sig: &InertialSignals, foot_x_in_s: &Vector3<f64>,
 
 /// Which strides are turning (see the module documentation).
 pub fn detect(yaw_change_deg: &[f64], strides: &[Stride], params: &Params) -> Vec<bool> {
-    let t = &params.turns;
     let n = strides.len();
     (0..n)
         .map(|k| {
-            if yaw_change_deg[k].abs() > t.stride_yaw_deg {
-                return true;
-            }
             // Window: previous + this + next stride when they are contiguous.
-            let mut sum = yaw_change_deg[k];
-            if k > 0 && strides[k - 1].end == strides[k].start {
-                sum += yaw_change_deg[k - 1];
-            }
-            if k + 1 < n && strides[k].end == strides[k + 1].start {
-                sum += yaw_change_deg[k + 1];
-            }
-            // The stride after a sharp turn starts from the turn's last footfall (thesis §8.1 excluded
-            // the time around turns for the same reason).
-            let after_turn =
-                k > 0 && strides[k - 1].end == strides[k].start && yaw_change_deg[k - 1].abs() > t.after_turn_yaw_deg;
-            after_turn || sum.abs() > t.window_yaw_deg
+            let prev = (k > 0 && strides[k - 1].end == strides[k].start).then(|| yaw_change_deg[k - 1]);
+            let next = (k + 1 < n && strides[k].end == strides[k + 1].start).then(|| yaw_change_deg[k + 1]);
+            is_turning(prev, yaw_change_deg[k], next, params)
         })
         .collect()
+}
+
+/// Whether a stride is turning from its heading change `this_deg` and those of the previous and the next
+/// stride (`None` when that stride does not exist or is not contiguous with it), degrees: the rule of
+/// [`detect`] for one stride. A stream knows it one stride later.
+pub fn is_turning(prev_deg: Option<f64>, this_deg: f64, next_deg: Option<f64>, params: &Params) -> bool {
+    let t = &params.turns;
+    if this_deg.abs() > t.stride_yaw_deg {
+        return true;
+    }
+    let mut sum = this_deg;
+    if let Some(p) = prev_deg {
+        sum += p;
+    }
+    if let Some(n) = next_deg {
+        sum += n;
+    }
+    // The stride after a sharp turn starts from the turn's last footfall (thesis §8.1 excluded
+    // the time around turns for the same reason).
+    let after_turn = prev_deg.is_some_and(|p| p.abs() > t.after_turn_yaw_deg);
+    after_turn || sum.abs() > t.window_yaw_deg
 }
 
 /// Add [`StrideFlag::Turning`] to the turning strides.
@@ -96,27 +105,40 @@ pub fn smooth_steps(strides: &mut [Stride], alpha: f64) {
     if alpha >= 1.0 {
         return;
     }
-    fn run(strides: &mut [Stride], alpha: f64, get: fn(&mut Stride) -> &mut Option<f64>) {
-        let mut prev: Option<f64> = None;
-        let mut prev_end: Option<usize> = None;
-        for s in strides.iter_mut() {
-            let contiguous = prev_end == Some(s.start);
-            let turning = s.flags.contains(&StrideFlag::Turning);
-            prev_end = Some(s.end);
-            let v = get(s);
-            match (*v, prev) {
-                (Some(x), Some(p)) if contiguous && !turning => {
-                    let y = alpha * x + (1.0 - alpha) * p;
-                    *v = Some(y);
-                    prev = Some(y);
-                }
-                (Some(x), _) if !turning => prev = Some(x),
-                _ => prev = None,
+    let (mut pdp, mut traj) = (StepSmoother::default(), StepSmoother::default());
+    for s in strides.iter_mut() {
+        let turning = s.flags.contains(&StrideFlag::Turning);
+        pdp.step(s.start, s.end, turning, alpha, &mut s.fpa_pdp_deg);
+        traj.step(s.start, s.end, turning, alpha, &mut s.fpa_traj_deg);
+    }
+}
+
+/// The state of [`smooth_steps`] for one FPA, one stride at a time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepSmoother {
+    prev: Option<f64>,
+    prev_end: Option<usize>,
+}
+
+impl StepSmoother {
+    /// Smooth the FPA `v` (degrees) of the stride `start..=end` (samples) with weight `alpha` (1 = off:
+    /// `v` is left alone); `turning` restarts the filter.
+    pub fn step(&mut self, start: usize, end: usize, turning: bool, alpha: f64, v: &mut Option<f64>) {
+        if alpha >= 1.0 {
+            return;
+        }
+        let contiguous = self.prev_end == Some(start);
+        self.prev_end = Some(end);
+        match (*v, self.prev) {
+            (Some(x), Some(p)) if contiguous && !turning => {
+                let y = alpha * x + (1.0 - alpha) * p;
+                *v = Some(y);
+                self.prev = Some(y);
             }
+            (Some(x), _) if !turning => self.prev = Some(x),
+            _ => self.prev = None,
         }
     }
-    run(strides, alpha, |s| &mut s.fpa_pdp_deg);
-    run(strides, alpha, |s| &mut s.fpa_traj_deg);
 }
 
 #[cfg(test)]

@@ -35,6 +35,56 @@ impl InertialSignals {
     }
 }
 
+/// Per-sample access to the estimator's inputs by sample index (the index in the recording, counting
+/// received samples only). The batch estimator reads a whole [`InertialSignals`]; the streaming estimator
+/// ([`crate::stream`]) a window of the most recent samples: the per-stride code is written once against
+/// this trait, so both compute the same numbers.
+pub trait SampleSource {
+    /// Sample rate, Hz.
+    fn rate_hz(&self) -> f64;
+    /// `acc_s` holds strapdown increments `dv/Δt` (see [`InertialSignals::acc_from_increments`]).
+    fn acc_from_increments(&self) -> bool;
+    /// Samples known: the recording's length (batch) or the samples received so far (stream).
+    fn len_known(&self) -> usize;
+    /// Time of sample `i`, s since the first sample.
+    fn time_s(&self, i: usize) -> f64;
+    /// Specific force of sample `i`, sensor frame S, m/s².
+    fn acc_s(&self, i: usize) -> Vector3<f64>;
+    /// Angular rate of sample `i`, sensor frame S, rad/s.
+    fn gyr_s(&self, i: usize) -> Vector3<f64>;
+    /// Orientation `q_LS` of sample `i`.
+    fn quat_ls(&self, i: usize) -> UnitQuaternion<f64>;
+    /// Device validity flag of sample `i`.
+    fn valid(&self, i: usize) -> bool;
+}
+
+impl SampleSource for InertialSignals {
+    fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+    fn acc_from_increments(&self) -> bool {
+        self.acc_from_increments
+    }
+    fn len_known(&self) -> usize {
+        self.gyr_s_radps.len()
+    }
+    fn time_s(&self, i: usize) -> f64 {
+        self.time_s[i]
+    }
+    fn acc_s(&self, i: usize) -> Vector3<f64> {
+        self.acc_s_mps2[i]
+    }
+    fn gyr_s(&self, i: usize) -> Vector3<f64> {
+        self.gyr_s_radps[i]
+    }
+    fn quat_ls(&self, i: usize) -> UnitQuaternion<f64> {
+        self.quat_ls[i]
+    }
+    fn valid(&self, i: usize) -> bool {
+        self.valid[i]
+    }
+}
+
 /// Angular rate from a DOT orientation increment over `dt_s`: ω = 2·vec(dq)/dt (eq. 6.4), rad/s.
 pub fn gyr_from_dq(dq: &UnitQuaternion<f64>, dt_s: f64) -> Vector3<f64> {
     // Sign-canonicalise so w ≥ 0 (q and −q are the same rotation).

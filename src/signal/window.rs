@@ -41,45 +41,76 @@ pub fn moving_variance(x: &[f64], half: usize) -> Vec<f64> {
 
 /// As [`moving_variance`], into `out` (cleared first). Sliding window sums of the values centred on
 /// their first sample (so the squares stay small), recomputed exactly every 1024 samples so rounding
-/// cannot accumulate.
+/// cannot accumulate ([`MovingVariance`], which the streaming estimator steps one sample at a time).
 pub fn moving_variance_into(x: &[f64], half: usize, out: &mut Vec<f64>) {
     let n = x.len();
     out.clear();
-    if n == 0 {
-        return;
+    let mut mv = MovingVariance::default();
+    for _ in 0..n {
+        out.push(mv.step(|j| x[j], n, half));
     }
-    let c0 = x[0];
-    let exact = |lo: usize, hi: usize| -> (f64, f64) {
-        x[lo..hi].iter().fold((0.0, 0.0), |(s1, s2), v| {
-            let d = v - c0;
-            (s1 + d, s2 + d * d)
-        })
-    };
-    let (mut lo, mut hi) = (0usize, (half + 1).min(n));
-    let (mut s1, mut s2) = exact(lo, hi);
-    for i in 0..n {
+}
+
+/// The running state of [`moving_variance_into`]: the local variance over `±half` samples (population
+/// form, windows truncated at the ends), one sample at a time, the same arithmetic in the same order.
+/// Output `i` needs the values `x(i − half) … x(min(i + half, n − 1))`, so a causal user gets it `half`
+/// samples after sample `i` arrives (the local-variance latency of the streaming estimator).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MovingVariance {
+    /// The first value: the sums are of `x − c0`.
+    c0: f64,
+    lo: usize,
+    hi: usize,
+    s1: f64,
+    s2: f64,
+    /// Index of the next output.
+    next: usize,
+}
+
+impl MovingVariance {
+    /// Index of the sample whose variance [`Self::step`] returns next.
+    pub fn next_index(&self) -> usize {
+        self.next
+    }
+
+    /// The local variance of sample [`Self::next_index`], (unit of x)². `x(j)` must give every value of
+    /// the window `[i − half, min(i + half + 1, n))` (and `x(0)` on the first call); `n` is the signal's
+    /// length, or `usize::MAX` while it is not known (a stream that has not ended).
+    pub fn step(&mut self, x: impl Fn(usize) -> f64, n: usize, half: usize) -> f64 {
+        let i = self.next;
+        if i == 0 {
+            self.c0 = x(0);
+        }
+        let c0 = self.c0;
         let new_lo = i.saturating_sub(half);
         let new_hi = (i + half + 1).min(n);
-        if i % 1024 == 0 {
-            (s1, s2) = exact(new_lo, new_hi);
-        } else {
-            while hi < new_hi {
-                let d = x[hi] - c0;
+        if i.is_multiple_of(1024) {
+            let (mut s1, mut s2) = (0.0, 0.0);
+            for j in new_lo..new_hi {
+                let d = x(j) - c0;
                 s1 += d;
                 s2 += d * d;
-                hi += 1;
             }
-            while lo < new_lo {
-                let d = x[lo] - c0;
-                s1 -= d;
-                s2 -= d * d;
-                lo += 1;
+            (self.s1, self.s2) = (s1, s2);
+        } else {
+            while self.hi < new_hi {
+                let d = x(self.hi) - c0;
+                self.s1 += d;
+                self.s2 += d * d;
+                self.hi += 1;
+            }
+            while self.lo < new_lo {
+                let d = x(self.lo) - c0;
+                self.s1 -= d;
+                self.s2 -= d * d;
+                self.lo += 1;
             }
         }
-        (lo, hi) = (new_lo, new_hi);
-        let c = (hi - lo) as f64;
-        let m = s1 / c;
-        out.push((s2 / c - m * m).max(0.0));
+        (self.lo, self.hi) = (new_lo, new_hi);
+        self.next = i + 1;
+        let c = (self.hi - self.lo) as f64;
+        let m = self.s1 / c;
+        (self.s2 / c - m * m).max(0.0)
     }
 }
 

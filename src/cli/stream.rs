@@ -1,0 +1,550 @@
+//! `fpalab stream`: replay a recording through the streaming estimator ([`crate::stream`]) and print each
+//! stride's FPA as soon as it is known; or read DOT CSV lines from standard input (`-`).
+
+use crate::analysis::{self, TrialInputs};
+use crate::calibration::SensorToFoot;
+use crate::export::stride_table::StrideRow;
+use crate::model::{Condition, Side};
+use crate::params::{CalibrationMode, Params};
+use crate::stream::lines::LineReader;
+use crate::stream::replay;
+use crate::stream::{LatencySummary, StreamConfig, StreamEstimator, StreamEvent, StreamSample};
+use anyhow::{bail, Context};
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Replay a recording through the streaming estimator, printing each stride's FPA as it becomes known.
+///
+/// PATH as for `analyze` (session folder, session.toml, cohort folder, single IMU file; the calibration
+/// from the session's trials, computed as `analyze` computes it), or `-`: Movella DOT CSV lines on
+/// standard input (a device bridge piping into it; preamble, header row, data rows). The strides and FPAs
+/// are those of `analyze` (docs/streaming.md); each line says how long after the stride's end it was
+/// known. A stride's final flags (`short`, `long`, `turning`) follow 3 strides later.
+#[derive(Debug, clap::Args)]
+#[command(
+    after_help = "Examples:\n  fpalab stream sample_sessions/P01 --trial NW\n  fpalab stream sample_sessions/P01 --trial NW --jsonl\n  fpalab stream sample_sessions/P01 --trial NW --report\n  fpalab stream sample_sessions/P01/nw.csv --side right --calibration none --realtime\n  cat sample_sessions/P01/nw.csv | fpalab stream - --side right --calibration none"
+)]
+pub struct Args {
+    /// Session folder, session.toml, cohort folder, IMU file, or `-` (DOT CSV lines on standard input).
+    pub path: PathBuf,
+    /// Only this trial (by its manifest name).
+    #[arg(long)]
+    pub trial: Option<String>,
+    /// Sensor-to-foot calibration (overrides the parameter file): fixture, dynamic, optical, walking, none.
+    /// Standard input: none, or fixture / optical from the calibration trials of --session.
+    #[arg(long, value_parser = |s: &str| s.parse::<CalibrationMode>())]
+    pub calibration: Option<CalibrationMode>,
+    /// Instrumented foot; required for a single IMU file and standard input.
+    #[arg(long, value_parser = |s: &str| s.parse::<Side>())]
+    pub side: Option<Side>,
+    /// Parameter file (TOML, see `fpalab params`), or a named set: heijs2023 (default), tan2021, fpalab.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Column layout of a raw IMU CSV (single file only): gaitmap-left, gaitmap-right, xio.
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Replay at the recording's own pace (sleep until each packet's time).
+    #[arg(long)]
+    pub realtime: bool,
+    /// One JSON object per line: `{"event": "fpa" | "stride" | "lost", …}` with the `analyze` CSV column
+    /// names (`t_start_s`, `fpa_pdp_deg`, `fpa_traj_deg`, …) and the latency.
+    #[arg(long)]
+    pub jsonl: bool,
+    /// At the end, the latency of each method (median, 90th percentile, maximum, ms), the variance delay
+    /// and the processing time per sample.
+    #[arg(long)]
+    pub report: bool,
+    /// Samples per packet handed to the estimator (Bluetooth delivers several at a time).
+    #[arg(long, default_value_t = 1)]
+    pub packet: usize,
+    /// Standard input: the sample rate, Hz (else the `OutputRate:` line of the stream).
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Standard input: the session whose calibration trials give the calibration (fixture or optical).
+    #[arg(long)]
+    pub session: Option<PathBuf>,
+}
+
+/// One stream to run: who it is and what the estimator gets.
+struct Job {
+    participant: String,
+    trial: String,
+    condition: Condition,
+    source: String,
+    inputs: TrialInputs,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    if args.packet == 0 {
+        bail!("--packet must be at least 1");
+    }
+    let mut params = super::analyze::load_params(args.params.as_deref(), args.calibration, None)?;
+    if args.path.as_os_str() == "-" {
+        return run_stdin(args, &mut params);
+    }
+    let jobs = jobs(args, &params)?;
+    let mut stdout = std::io::stdout().lock();
+    let mut all = Totals::default();
+    for job in &jobs {
+        stream_job(args, job, &mut stdout, &mut all)?;
+    }
+    if args.report {
+        report(&mut stdout, &all, args.jsonl)?;
+    }
+    Ok(())
+}
+
+fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
+    use super::analyze::{resolve, Target};
+    let mut out = Vec::new();
+    match resolve(&args.path)? {
+        Target::Sessions(sessions) => {
+            for s0 in &sessions {
+                let mut s = s0.clone();
+                if let Some(side) = args.side {
+                    s.side = side;
+                }
+                let data = analysis::load_calibration_data(&s)
+                    .with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
+                for t in &s.trials {
+                    if args.trial.as_deref().is_some_and(|n| n != t.name) {
+                        continue;
+                    }
+                    let inputs = analysis::trial_inputs(&s, t, &data, params)
+                        .with_context(|| format!("{} trial {}", s.participant, t.name))?;
+                    out.push(Job {
+                        participant: s.participant.clone(),
+                        trial: t.name.clone(),
+                        condition: t.condition,
+                        source: t.imu.display().to_string(),
+                        inputs,
+                    });
+                }
+            }
+            if let Some(n) = &args.trial {
+                if out.is_empty() {
+                    bail!("no trial named `{n}`");
+                }
+            }
+        }
+        Target::ImuFile(f) => {
+            let preset = match args.preset.as_deref() {
+                Some(name) => Some(crate::io::generic::Preset::from_name(name)?),
+                None => crate::io::generic::detect_preset(&f, args.side),
+            };
+            let side = args
+                .side
+                .or(preset.and_then(|p| p.side()))
+                .with_context(|| format!("{}: a single IMU file needs --side left|right", f.display()))?;
+            let rec = match preset {
+                Some(p) => crate::io::generic::read_with_preset(&f, p)?,
+                None => crate::io::read_imu(&f)?,
+            };
+            let mut inputs = analysis::recording_inputs(&f, rec, side, params)?;
+            inputs.warnings.extend(analysis::default_sensor_position_warning(params));
+            out.push(Job {
+                participant: String::new(),
+                trial: f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
+                condition: Condition::Natural,
+                source: f.display().to_string(),
+                inputs,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// What every stream reported, for `--report`.
+#[derive(Default)]
+struct Totals {
+    samples: usize,
+    strides: usize,
+    lost: usize,
+    rate_hz: f64,
+    variance_delay: usize,
+    pdp_s: Vec<f64>,
+    traj_s: Vec<f64>,
+    final_s: Vec<f64>,
+    busy: Duration,
+}
+
+/// Prints events and keeps what `--report` needs.
+struct Printer<'a> {
+    args: &'a Args,
+    meta: crate::export::stride_table::TrialMeta,
+    side: Side,
+    calibration: &'static str,
+    /// PDP time per stride (from the FPA event), for the final row.
+    pdp_t: std::collections::HashMap<usize, (Option<f64>, f64)>,
+}
+
+impl Printer<'_> {
+    fn event(&mut self, e: &StreamEvent, w: &mut impl Write, tot: &mut Totals) -> anyhow::Result<()> {
+        match e {
+            StreamEvent::MidStance { .. } => {}
+            StreamEvent::Fpa(f) => {
+                let latency_ms = 1000.0 * (f.known_at_s - f.t_end_s);
+                if f.fpa_traj_deg.is_some() {
+                    tot.traj_s.push(f.known_at_s - f.t_end_s);
+                }
+                if let (Some(t), Some(_)) = (f.pdp_t_s, f.fpa_pdp_deg) {
+                    tot.pdp_s.push(f.known_at_s - t);
+                }
+                self.pdp_t.insert(f.stride, (f.pdp_t_s, f.known_at_s));
+                if self.args.jsonl {
+                    let v = serde_json::json!({
+                        "event": "fpa",
+                        "participant": self.meta.participant,
+                        "trial": self.meta.trial,
+                        "stride": f.stride,
+                        "t_start_s": f.t_start_s,
+                        "t_end_s": f.t_end_s,
+                        "fpa_pdp_deg": f.fpa_pdp_deg,
+                        "fpa_traj_deg": f.fpa_traj_deg,
+                        "stride_length_m": f.stride_length_m,
+                        "pdp_t_s": f.pdp_t_s,
+                        "pdp_sample": f.pdp_sample,
+                        "known_at_s": f.known_at_s,
+                        "latency_ms": latency_ms,
+                    });
+                    writeln!(w, "{v}")?;
+                } else {
+                    let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
+                    writeln!(
+                        w,
+                        "{:>6} {:>9.3} {:>9.3} {:>9} {:>9} {:>8.3}  known {:>5.0} ms after the stride's end",
+                        f.stride,
+                        f.t_start_s,
+                        f.t_end_s,
+                        opt(f.fpa_pdp_deg),
+                        opt(f.fpa_traj_deg),
+                        f.stride_length_m,
+                        latency_ms
+                    )?;
+                }
+            }
+            StreamEvent::Stride { stride, known_at_s, .. } => {
+                tot.strides += 1;
+                tot.final_s.push(known_at_s - stride.t_end_s);
+                let pdp_t = self.pdp_t.remove(&stride.index).and_then(|p| p.0);
+                let row = row_of(&self.meta, self.side, self.calibration, stride, pdp_t);
+                if self.args.jsonl {
+                    let mut v = serde_json::to_value(&row)?;
+                    if let Some(o) = v.as_object_mut() {
+                        o.insert("event".into(), "stride".into());
+                        o.insert("known_at_s".into(), (*known_at_s).into());
+                    }
+                    writeln!(w, "{v}")?;
+                } else if !stride.flags.is_empty() {
+                    writeln!(w, "{:>6} flags: {}", stride.index, row.flags)?;
+                }
+            }
+            StreamEvent::Lost { stride, reason } => {
+                tot.lost += 1;
+                if self.args.jsonl {
+                    writeln!(w, "{}", serde_json::json!({"event": "lost", "stride": stride, "reason": reason}))?;
+                } else {
+                    writeln!(w, "{stride:>6} lost: {reason}")?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The `analyze` row of a final stride.
+fn row_of(
+    meta: &crate::export::stride_table::TrialMeta,
+    side: Side,
+    calibration: &str,
+    s: &crate::estimate::Stride,
+    pdp_t_s: Option<f64>,
+) -> StrideRow {
+    let finite = |x: f64| x.is_finite().then_some(x);
+    StrideRow {
+        participant: meta.participant.clone(),
+        trial: meta.trial.clone(),
+        condition: meta.condition.as_str().to_string(),
+        side: side.as_str().to_string(),
+        stride: s.index,
+        calibration: calibration.to_string(),
+        t_start_s: s.t_start_s,
+        t_end_s: s.t_end_s,
+        duration_s: s.duration_s(),
+        t_start_mocap_s: None,
+        fpa_pdp_deg: s.fpa_pdp_deg.and_then(finite),
+        fpa_traj_deg: s.fpa_traj_deg.and_then(finite),
+        fpa_optical_deg: None,
+        stride_length_m: finite(s.stride_length_m),
+        pdp_t_s,
+        pdp_sample: s.pdp_sample,
+        heading_l_deg: finite(s.heading_l_deg),
+        flags: crate::estimate::flags_to_string(&s.flags),
+        source: meta.source.clone(),
+        excluded: String::new(),
+    }
+}
+
+fn header(w: &mut impl Write, args: &Args, who: &str, cal: &SensorToFoot, warnings: &[String]) -> anyhow::Result<()> {
+    if args.jsonl {
+        for x in warnings {
+            writeln!(w, "{}", serde_json::json!({"event": "warning", "trial": who, "warning": x}))?;
+        }
+        return Ok(());
+    }
+    writeln!(w, "{who} (calibration {}): streaming", cal.mode.as_str())?;
+    for x in warnings {
+        writeln!(w, "  warning: {x}")?;
+    }
+    writeln!(w, "{:>6} {:>9} {:>9} {:>9} {:>9} {:>8}", "stride", "start_s", "end_s", "pdp_deg", "traj_deg", "len_m")?;
+    Ok(())
+}
+
+fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> anyhow::Result<()> {
+    let t = &job.inputs;
+    let sig = &t.signals;
+    let who = if job.participant.is_empty() { job.trial.clone() } else { format!("{} {}", job.participant, job.trial) };
+    header(w, args, &who, &t.sensor_to_foot, &t.warnings)?;
+    let cfg =
+        StreamConfig::new(sig.rate_hz, t.side, t.sensor_to_foot.clone(), t.params.clone(), sig.acc_from_increments);
+    let mut est = StreamEstimator::new(cfg)?;
+    let mut printer = Printer {
+        args,
+        meta: crate::export::stride_table::TrialMeta {
+            participant: job.participant.clone(),
+            trial: job.trial.clone(),
+            condition: job.condition,
+            source: job.source.clone(),
+        },
+        side: t.side,
+        calibration: t.sensor_to_foot.mode.as_str(),
+        pdp_t: Default::default(),
+    };
+    let missing = replay::missing_before(sig);
+    let mut ev = Vec::with_capacity(16);
+    let mut buf: Vec<StreamSample> = Vec::with_capacity(args.packet);
+    let start = Instant::now();
+    let mut strides = Vec::new();
+    let n = sig.len();
+    let mut i = 0;
+    while i < n {
+        let hi = (i + args.packet).min(n);
+        buf.clear();
+        buf.extend((i..hi).map(|j| replay::sample_of(sig, j, missing[j])));
+        if args.realtime {
+            let due = Duration::from_secs_f64(sig.time_s[hi - 1].max(0.0));
+            if let Some(wait) = due.checked_sub(start.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
+        let t0 = Instant::now();
+        est.push_all(&buf, &mut ev);
+        tot.busy += t0.elapsed();
+        for e in ev.drain(..) {
+            if let StreamEvent::Stride { stride, .. } = &e {
+                strides.push(stride.clone());
+            }
+            printer.event(&e, w, tot)?;
+        }
+        w.flush()?;
+        i = hi;
+    }
+    let t0 = Instant::now();
+    est.finish(&mut ev);
+    tot.busy += t0.elapsed();
+    for e in ev.drain(..) {
+        if let StreamEvent::Stride { stride, .. } = &e {
+            strides.push(stride.clone());
+        }
+        printer.event(&e, w, tot)?;
+    }
+    // The trial's plausibility checks, on the streamed strides (the batch's checks).
+    let mut e = crate::estimate::Estimate::empty();
+    e.side = t.side;
+    e.sensor_to_foot = t.sensor_to_foot.clone();
+    e.strides = strides;
+    for x in crate::estimate::plausibility::check(&e, &t.params) {
+        if args.jsonl {
+            writeln!(w, "{}", serde_json::json!({"event": "warning", "trial": who, "warning": x}))?;
+        } else {
+            writeln!(w, "  warning: {x}")?;
+        }
+    }
+    if !args.jsonl {
+        writeln!(w, "{who}: {} strides streamed, {} lost", e.strides.len(), est.lost_strides())?;
+    }
+    tot.samples += n;
+    tot.rate_hz = sig.rate_hz;
+    tot.variance_delay = est.variance_delay_samples();
+    Ok(())
+}
+
+fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
+    let (pdp, traj, fin) =
+        (LatencySummary::of(&tot.pdp_s), LatencySummary::of(&tot.traj_s), LatencySummary::of(&tot.final_s));
+    let us_per_sample = if tot.samples > 0 { tot.busy.as_secs_f64() * 1e6 / tot.samples as f64 } else { 0.0 };
+    let delay_ms = if tot.rate_hz > 0.0 { 1000.0 * tot.variance_delay as f64 / tot.rate_hz } else { 0.0 };
+    if jsonl {
+        let l = |s: &LatencySummary| serde_json::json!({"n": s.n, "median_ms": 1000.0 * s.median_s, "p90_ms": 1000.0 * s.p90_s, "max_ms": 1000.0 * s.max_s});
+        writeln!(
+            w,
+            "{}",
+            serde_json::json!({
+                "event": "report",
+                "samples": tot.samples,
+                "strides": tot.strides,
+                "lost": tot.lost,
+                "variance_delay_samples": tot.variance_delay,
+                "variance_delay_ms": delay_ms,
+                "latency_pdp": l(&pdp),
+                "latency_traj": l(&traj),
+                "latency_final": l(&fin),
+                "us_per_sample": us_per_sample,
+            })
+        )?;
+        return Ok(());
+    }
+    writeln!(w, "report: {} samples, {} strides, {} lost", tot.samples, tot.strides, tot.lost)?;
+    writeln!(
+        w,
+        "  stillness known {} samples ({delay_ms:.0} ms) after a sample (centred local variance)",
+        tot.variance_delay
+    )?;
+    let line = |name: &str, from: &str, s: &LatencySummary| {
+        format!(
+            "  {name:<11} from {from:<28} median {:>5.0} ms, p90 {:>5.0} ms, max {:>5.0} ms ({} strides)",
+            1000.0 * s.median_s,
+            1000.0 * s.p90_s,
+            1000.0 * s.max_s,
+            s.n
+        )
+    };
+    writeln!(w, "{}", line("PDP FPA", "the peak-deceleration sample", &pdp))?;
+    writeln!(w, "{}", line("trajectory", "the next mid-stance midpoint", &traj))?;
+    writeln!(w, "{}", line("final flags", "the next mid-stance midpoint", &fin))?;
+    writeln!(w, "  processing {us_per_sample:.2} µs per sample (this run, wall clock; see benches/stream.rs)")?;
+    Ok(())
+}
+
+/// `fpalab stream -`: DOT CSV lines from standard input.
+fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
+    let side = args.side.context("standard input needs --side left|right")?;
+    let cal = match (params.calibration, &args.session) {
+        (CalibrationMode::None, _) => SensorToFoot::identity(),
+        (mode @ (CalibrationMode::Fixture | CalibrationMode::Optical), Some(path)) => {
+            let s = crate::io::manifest::load_session(&if path.is_dir() {
+                path.join("session.toml")
+            } else {
+                path.clone()
+            })?;
+            let data = analysis::load_calibration_data(&s)?;
+            *params = analysis::session_params(&data, params).into_owned();
+            match mode {
+                CalibrationMode::Fixture => crate::calibration::fixture(
+                    data.static_acc_s_mps2.as_deref().context("fixture calibration needs calibration.static_imu")?,
+                    data.fixture_yaw_offset_deg,
+                )?,
+                _ => match &data.optical {
+                    Some(Ok(c)) => c.clone(),
+                    Some(Err(e)) => bail!("optical calibration: {e}"),
+                    None => bail!("optical calibration needs calibration.static_mocap"),
+                },
+            }
+        }
+        (mode, _) => bail!(
+            "standard input: --calibration {} cannot be given up front (dynamic and walking take their forward \
+             sign or axes from the whole walk); use none, or fixture / optical with --session",
+            mode.as_str()
+        ),
+    };
+    let mut reader = LineReader::new(args.rate);
+    let stdin = std::io::stdin().lock();
+    let mut stdout = std::io::stdout().lock();
+    let mut est: Option<StreamEstimator> = None;
+    let mut tot = Totals::default();
+    let mut printer = Printer {
+        args,
+        meta: crate::export::stride_table::TrialMeta {
+            participant: String::new(),
+            trial: "stdin".into(),
+            condition: Condition::Natural,
+            source: "-".into(),
+        },
+        side,
+        calibration: cal.mode.as_str(),
+        pdp_t: Default::default(),
+    };
+    header(&mut stdout, args, "stdin", &cal, &[])?;
+    let mut ev = Vec::with_capacity(16);
+    let mut buf = Vec::with_capacity(args.packet);
+    let mut strides = Vec::new();
+    let mut flush = |est: &mut StreamEstimator,
+                     buf: &mut Vec<StreamSample>,
+                     ev: &mut Vec<StreamEvent>,
+                     tot: &mut Totals,
+                     out: &mut std::io::StdoutLock<'_>,
+                     strides: &mut Vec<crate::estimate::Stride>|
+     -> anyhow::Result<()> {
+        let t0 = Instant::now();
+        est.push_all(buf, ev);
+        tot.busy += t0.elapsed();
+        tot.samples += buf.len();
+        buf.clear();
+        for e in ev.drain(..) {
+            if let StreamEvent::Stride { stride, .. } = &e {
+                strides.push(stride.clone());
+            }
+            printer.event(&e, out, tot)?;
+        }
+        out.flush()?;
+        Ok(())
+    };
+    for line in stdin.lines() {
+        let line = line.context("standard input")?;
+        let Some(sample) = reader.line(&line).map_err(|e| anyhow::anyhow!("standard input: {e}"))? else {
+            continue;
+        };
+        if est.is_none() {
+            let rate = reader.rate_hz().context("standard input: no sample rate")?;
+            let cfg = StreamConfig::new(rate, side, cal.clone(), params.clone(), reader.increments());
+            tot.rate_hz = rate;
+            est = Some(StreamEstimator::new(cfg)?);
+        }
+        let e = est.as_mut().expect("made above");
+        buf.push(sample);
+        if buf.len() >= args.packet {
+            flush(e, &mut buf, &mut ev, &mut tot, &mut stdout, &mut strides)?;
+        }
+    }
+    let Some(mut e) = est else {
+        bail!("standard input: no data rows (a DOT CSV header row and samples were expected)");
+    };
+    flush(&mut e, &mut buf, &mut ev, &mut tot, &mut stdout, &mut strides)?;
+    e.finish(&mut ev);
+    for x in ev.drain(..) {
+        if let StreamEvent::Stride { stride, .. } = &x {
+            strides.push(stride.clone());
+        }
+        printer.event(&x, &mut stdout, &mut tot)?;
+    }
+    tot.variance_delay = e.variance_delay_samples();
+    let mut est_all = crate::estimate::Estimate::empty();
+    est_all.side = side;
+    est_all.sensor_to_foot = cal;
+    est_all.strides = strides;
+    for x in crate::estimate::plausibility::check(&est_all, params) {
+        if args.jsonl {
+            writeln!(stdout, "{}", serde_json::json!({"event": "warning", "trial": "stdin", "warning": x}))?;
+        } else {
+            writeln!(stdout, "  warning: {x}")?;
+        }
+    }
+    if !args.jsonl {
+        writeln!(stdout, "stdin: {} strides streamed, {} lost", est_all.strides.len(), e.lost_strides())?;
+    }
+    if args.report {
+        report(&mut stdout, &tot, args.jsonl)?;
+    }
+    Ok(())
+}

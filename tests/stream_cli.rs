@@ -1,0 +1,171 @@
+//! `fpalab stream` (issue 17): its stride events equal `fpalab analyze --out` row for row (the CSV column
+//! names, FPAs within 1e-9°), standard input gives the same strides as the file, `--report` states the
+//! latency per method, and bad input names the line and column.
+#![cfg(feature = "cli")]
+
+use serde_json::Value;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Output, Stdio};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fpalab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fpalab")).args(args).current_dir(root()).output().expect("run fpalab")
+}
+
+fn with_stdin(args: &[&str], input: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fpalab"))
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn fpalab");
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+fn events(out: &Output, kind: &str) -> Vec<Value> {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
+        .filter(|v| v["event"] == kind)
+        .collect()
+}
+
+/// The `analyze --out` CSV as JSON-like rows keyed by column name.
+fn analyze_rows(args: &[&str]) -> Vec<std::collections::HashMap<String, String>> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("strides.csv");
+    let mut a: Vec<&str> = vec!["analyze"];
+    a.extend(args);
+    let o = out.to_str().unwrap();
+    a.extend(["--out", o]);
+    let r = fpalab(&a);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let body: String = text.lines().filter(|l| !l.starts_with('#')).map(|l| format!("{l}\n")).collect();
+    let mut rd = csv::Reader::from_reader(body.as_bytes());
+    let head: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    rd.records().map(|r| head.iter().cloned().zip(r.unwrap().iter().map(String::from)).collect()).collect()
+}
+
+fn num(s: &str) -> Option<f64> {
+    (!s.is_empty()).then(|| s.parse().unwrap())
+}
+
+/// Every stride of a session trial and of a single file: the stream's `stride` events hold the analyze
+/// CSV's columns with the same values (FPAs within 1e-9°, times and flags exact).
+#[test]
+fn jsonl_strides_equal_analyze_rows() {
+    for args in [
+        vec!["sample_sessions/P01", "--trial", "NW"],
+        vec!["sample_sessions/P02", "--trial", "TO", "--params", "fpalab"],
+        vec!["tests/data/xio/short_walk.csv", "--preset", "xio", "--side", "right", "--calibration", "fixture"],
+    ] {
+        let rows = analyze_rows(&args);
+        let mut s: Vec<&str> = vec!["stream"];
+        s.extend(&args);
+        s.extend(["--jsonl", "--packet", "8"]);
+        let strides = events(&fpalab(&s), "stride");
+        assert_eq!(rows.len(), strides.len(), "{args:?}");
+        assert!(rows.len() > 10, "{args:?}: {} strides", rows.len());
+        for (r, j) in rows.iter().zip(&strides) {
+            for col in ["participant", "trial", "condition", "side", "calibration", "flags", "source", "excluded"] {
+                assert_eq!(r[col], j[col].as_str().unwrap(), "{args:?} stride {}: {col}", r["stride"]);
+            }
+            assert_eq!(r["stride"], j["stride"].to_string());
+            for col in ["t_start_s", "t_end_s", "duration_s", "stride_length_m", "pdp_t_s", "heading_l_deg"] {
+                let (a, b) = (num(&r[col]), j[col].as_f64());
+                assert!(
+                    a == b || (a.unwrap() - b.unwrap()).abs() < 1e-9,
+                    "{args:?} stride {}: {col} {a:?} {b:?}",
+                    r["stride"]
+                );
+            }
+            for col in ["fpa_pdp_deg", "fpa_traj_deg"] {
+                let (a, b) = (num(&r[col]), j[col].as_f64());
+                match (a, b) {
+                    (Some(a), Some(b)) => {
+                        assert!((a - b).abs() <= 1e-9, "{args:?} stride {}: {col} {a} {b}", r["stride"])
+                    }
+                    (None, None) => {}
+                    _ => panic!("{args:?} stride {}: {col} {a:?} vs {b:?}", r["stride"]),
+                }
+            }
+        }
+    }
+}
+
+/// DOT lines piped into `fpalab stream -` give the strides and flags of the same file streamed from disk;
+/// the FPAs differ only by the rate (stated 60 Hz on stdin, 59.999 Hz from the file's timestamps).
+#[test]
+fn stdin_gives_the_file_strides() {
+    let file = "sample_sessions/P01/nw.csv";
+    let common = ["--side", "right", "--calibration", "none", "--jsonl"];
+    let mut a = vec!["stream", file];
+    a.extend(common);
+    let from_file = events(&fpalab(&a), "stride");
+    let mut b = vec!["stream", "-"];
+    b.extend(common);
+    let from_stdin = events(&with_stdin(&b, &std::fs::read(root().join(file)).unwrap()), "stride");
+    assert_eq!(from_file.len(), from_stdin.len());
+    assert!(from_file.len() > 30);
+    let mut worst: f64 = 0.0;
+    for (x, y) in from_file.iter().zip(&from_stdin) {
+        assert_eq!(x["t_start_s"], y["t_start_s"]);
+        assert_eq!(x["flags"], y["flags"]);
+        for col in ["fpa_pdp_deg", "fpa_traj_deg"] {
+            if let (Some(p), Some(q)) = (x[col].as_f64(), y[col].as_f64()) {
+                worst = worst.max((p - q).abs());
+            }
+        }
+    }
+    eprintln!("stdin vs file: largest FPA difference {worst:.2e}°");
+    assert!(worst > 0.0 && worst < 0.01, "{worst}");
+}
+
+/// `--report`: the latency of each method in ms and the processing time per sample; the JSON report has
+/// the same fields, and the trajectory FPA comes within a stride of the next mid-stance.
+#[test]
+fn report_states_latencies() {
+    let o = fpalab(&["stream", "sample_sessions/P01", "--trial", "TO", "--report"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for needle in ["PDP FPA", "trajectory", "final flags", "µs per sample", "stillness known 3 samples (50 ms)"] {
+        assert!(text.contains(needle), "`{needle}` in\n{text}");
+    }
+    let r = events(&fpalab(&["stream", "sample_sessions/P01", "--trial", "TO", "--report", "--jsonl"]), "report");
+    assert_eq!(r.len(), 1);
+    let traj = r[0]["latency_traj"]["median_ms"].as_f64().unwrap();
+    let pdp = r[0]["latency_pdp"]["median_ms"].as_f64().unwrap();
+    assert!(traj > 50.0 && traj < 600.0, "{traj}");
+    assert!(pdp > traj, "{pdp} {traj}");
+    assert!(r[0]["us_per_sample"].as_f64().unwrap() > 0.0);
+}
+
+/// Bad input: a bad number on standard input names its line and column (exit 1); standard input without
+/// --side, and a calibration that needs the whole walk, are refused with the reason; bad usage exits 2.
+#[test]
+fn bad_input_is_named() {
+    let text = "OutputRate:,60Hz\nPacketCounter,SampleTimeFine,Quat_W,Quat_X,Quat_Y,Quat_Z,dq_W,dq_X,dq_Y,dq_Z,dv[1],dv[2],dv[3]\n\
+                1,1000,1,0,0,0,1,0,0,0,0,0,0.16\n2,17667,1,0,zero,0,1,0,0,0,0,0,0.16\n";
+    let o = with_stdin(&["stream", "-", "--side", "left", "--calibration", "none"], text.as_bytes());
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("line 4, column 5") && e.contains("zero"), "{e}");
+    let o = with_stdin(&["stream", "-", "--calibration", "none"], text.as_bytes());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--side"));
+    let o = with_stdin(&["stream", "-", "--side", "left", "--calibration", "dynamic"], text.as_bytes());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("whole walk"));
+    assert_eq!(fpalab(&["stream", "sample_sessions/P01", "--packet", "many"]).status.code(), Some(2));
+    let h = fpalab(&["stream", "--help"]);
+    assert!(h.status.success() && String::from_utf8_lossy(&h.stdout).contains("--realtime"));
+}

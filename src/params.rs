@@ -1020,7 +1020,13 @@ impl Params {
     /// The defaults as TOML with the doc, unit, range and thesis section of each parameter above it
     /// (for `fpalab params`), made from [`PARAMS`] and the serialised [`Params::default`].
     pub fn defaults_commented_toml() -> String {
-        commented_toml(&Params::default())
+        commented_toml(&Params::default(), "defaults from the thesis (Chapter 6, §8.1)")
+    }
+
+    /// This parameter set as commented TOML, every key with its doc, unit, range and thesis section;
+    /// `origin` says where the values come from (the first line of the file).
+    pub fn commented_toml(&self, origin: &str) -> String {
+        commented_toml(self, origin)
     }
 }
 
@@ -1056,10 +1062,10 @@ fn push_comment(out: &mut String, text: &str) {
     out.push('\n');
 }
 
-fn commented_toml(p: &Params) -> String {
+fn commented_toml(p: &Params, origin: &str) -> String {
     let values = serialised_values(p);
-    let mut out = String::from(
-        "# fpalab parameter set — defaults from the thesis (Chapter 6, §8.1). Load with --params FILE.\n\
+    let mut out = format!(
+        "# fpalab parameter set — {origin}. Load with --params FILE.\n\
          # Above each key: what it does, then its type or range with the unit, and the thesis section.\n",
     );
     let mut sections: Vec<&str> = Vec::new();

@@ -185,9 +185,13 @@ fn errors_off_estimator_recovers_true_fpa() {
         let (_, tmae, tmax) = stats(&e.traj);
         assert!(tmae < 0.3 && tmax < 1.0, "{name}: trajectory − heel truth MAE {tmae} max {tmax}");
         let (_, pmae, pmax) = stats(&e.pdp);
-        // PDP: the heading from the peak deceleration to foot contact is not constant (§6.3.2): a
-        // model error of a few degrees; this bound catches a broken method, not the approximation.
-        assert!(pmae < 5.0 && pmax < 15.0, "{name}: PDP error MAE {pmae} max {pmax}");
+        // PDP (thesis variant, no lever-arm correction): docs/accuracy.md §1 measures its model error on
+        // this simulator with errors off as ≈ 15 % of the FPA (slope 0.150), MAE 2.49° over 222 strides
+        // of NW/TI/TO. This cohort (54 strides, printed above) gave MAE 2.72°, max 6.30°. Bounds: MAE
+        // ≤ 3.0° (the 222-stride figure plus the spread of a 54-stride sample), max ≤ 8° (15 % of a
+        // 40° toe-out plus 2° of stride-to-stride scatter). A broken PDP (wrong sign, wrong frame,
+        // wrong window) is off by tens of degrees.
+        assert!(pmae < 3.0 && pmax < 8.0, "{name}: PDP error MAE {pmae} max {pmax}");
     }
     let (_, _, smax) = stats(&s.opt_sensor);
     assert!(smax < 0.02, "trajectory − sensor-path truth max {smax}°");

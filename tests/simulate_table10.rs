@@ -153,6 +153,24 @@ fn readme_table10_matches_validate_on_the_simulated_cohort() {
         ));
     }
     eprintln!("{printed}");
+    // What the README claims of these numbers against the thesis's Table 10.1, checked here so the claims
+    // cannot go stale: [natural, toe-in, toe-out, mean, thesis natural, toe-in, toe-out, thesis mean].
+    for (method, cal, w) in &want {
+        let (sim_mean, th_mean) = (w[3], w[7]);
+        if cal == "fixture" {
+            // "The simulated fixture calibration (true yaw on the foot N(0, 4°), unknown to it) lands near the
+            // thesis": its mean MAE within 1° of the thesis mean (the thesis's own calibrations differ by 0.3°).
+            assert!((sim_mean - th_mean).abs() < 1.0, "{method} fixture: mean MAE {sim_mean:.2}° vs thesis {th_mean:.2}°");
+        } else if method == "trajectory" {
+            // "The trajectory method with the optical or dynamic calibration is better than the thesis
+            // participants" (the realistic error set is milder than the real lab).
+            assert!(sim_mean < th_mean, "trajectory {cal}: mean MAE {sim_mean:.2}° not below the thesis {th_mean:.2}°");
+        }
+        if method == "pdp" {
+            // "The PDP method's error grows with |FPA|": toe-out (the largest |FPA|) above natural walking.
+            assert!(w[2] > w[0], "pdp {cal}: toe-out MAE {:.2}° not above natural {:.2}°", w[2], w[0]);
+        }
+    }
     let rows = readme_rows();
     assert_eq!(rows.len(), 6, "README table10-sim: expected 6 rows (2 methods × 3 calibrations)");
     for (method, cal, nums) in &rows {

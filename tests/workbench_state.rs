@@ -18,16 +18,26 @@ fn demo_fpa_close_to_truth() {
     let est = s.results.estimate.as_ref().unwrap();
     let refs = s.dataset.as_ref().unwrap().reference.clone().unwrap();
     let mut n = 0;
+    let mut worst = (0.0f64, 0.0f64);
     for st in est.strides.iter().filter(|st| st.is_clean()) {
         let r = state::reference_for(&refs, st).expect("every demo stride has a reference");
         let truth = r.fpa_deg.unwrap();
         let pdp = st.fpa_pdp_deg.unwrap();
         let traj = st.fpa_traj_deg.unwrap();
-        assert!((traj - truth).abs() < 2.0, "stride {}: traj {traj} vs {truth}", st.index);
-        assert!((pdp - truth).abs() < 3.0, "stride {}: pdp {pdp} vs {truth}", st.index);
+        worst.0 = f64::max(worst.0, (traj - truth).abs());
+        worst.1 = f64::max(worst.1, (pdp - truth).abs());
         n += 1;
     }
-    assert!(n > 40, "{n}");
+    eprintln!("{n} clean strides, worst |traj − truth| {:.4}°, |pdp − truth| {:.4}°", worst.0, worst.1);
+    // The demo (src/workbench/demo.rs) is exact but for white noise of ±0.05 m/s² and ±0.005 rad/s on a
+    // fixed orientation: the foot moves along its FPA direction with no lever arm and no yaw change, so
+    // both methods should see the true direction. Measured: worst 0.12° (trajectory, the velocity-drift
+    // correction acting on the integrated noise) and 0.05° (PDP) over 51 strides. Bound 0.3° for both, a
+    // tenth of the earlier 2°/3°: a real error (a frame, a sign, a stride boundary) costs degrees.
+    assert!(worst.0 < 0.3, "trajectory off the demo's true FPA by {}°", worst.0);
+    assert!(worst.1 < 0.3, "PDP off the demo's true FPA by {}°", worst.1);
+    // 60 s: 2 s still lead-in, then 52 strides of 1.1 s; the first and the last cannot be complete.
+    assert!(n >= 48, "{n} clean strides");
 }
 
 #[test]

@@ -155,6 +155,9 @@ mod tests {
             x.y.atan2(x.x).to_degrees()
         };
         let dh = h(&sd.quat_ls[250]) - h(&sd.quat_ls[50]);
-        assert!((dh - 90.0).abs() < 8.0, "{dh}");
+        // The only error is the bias: a rotation of 0.02 rad/s × 2 s = 2.29° about x_S between the two
+        // mid-stances. No rotation error of that size can turn the heading by more than 2.29°.
+        let bias_deg = (0.02f64 * 2.0).to_degrees();
+        assert!((dh - 90.0).abs() < bias_deg, "heading change {dh}° (90° ± {bias_deg:.2}°)");
     }
 }

@@ -9,6 +9,8 @@
 //! Times are seconds since the first sample of the file (`time_s`), rotations are unit quaternions,
 //! accelerations m/s², angular rates rad/s, positions metres, unless a field's name says otherwise.
 
+pub mod csv_layout;
+
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -387,13 +389,13 @@ pub struct Session {
     pub trials: Vec<TrialSpec>,
     /// How the session's IMU files are read when they are raw CSVs (manifest `[imu]`); `None` = detect
     /// the format from each file (DOT, MT Manager, the layout presets).
-    pub imu_format: Option<crate::io::generic::ImuCsvFormat>,
+    pub imu_format: Option<csv_layout::ImuCsvFormat>,
     /// The sensor (Bluetooth address) to read from IMU files that hold several, a Movella DOT Server CSV
     /// (manifest `[imu] sensor`); `None` = the file's only sensor.
     pub imu_sensor: Option<String>,
     /// How the session's mocap files are read when they are generic marker CSVs (manifest `[mocap]`);
     /// `None` = detect the format from each file (Qualisys TSV, C3D).
-    pub mocap_format: Option<crate::io::generic::MarkerCsvFormat>,
+    pub mocap_format: Option<csv_layout::MarkerCsvFormat>,
 }
 
 impl Session {

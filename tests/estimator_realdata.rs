@@ -64,12 +64,8 @@ fn real_imu_inputs_hold_gravity_and_a_consistent_rate() {
         let rec = io::read_imu(&path).unwrap();
         let sig = signal::inertial::from_recording(&rec).unwrap();
         let n = sig.len() as f64;
-        let mean_l = sig
-            .acc_s_mps2
-            .iter()
-            .zip(&sig.quat_ls)
-            .fold(nalgebra::Vector3::zeros(), |s, (a, q)| s + q * a)
-            / n;
+        let mean_l =
+            sig.acc_s_mps2.iter().zip(&sig.quat_ls).fold(nalgebra::Vector3::zeros(), |s, (a, q)| s + q * a) / n;
         eprintln!("{}: mean specific force in L {mean_l:?}", path.display());
         // The three snippets are of a sensor at rest or nearly (their gyroscope median is 0.005 rad/s): the
         // specific force in L is gravity. Measured: z 9.61 / 9.95 / 9.81 m/s², horizontal ≤ 0.05 m/s². The

@@ -1,5 +1,5 @@
 //! Robustness of the readers on hostile input: property tests that feed random bytes and mutated real files to
-//! the DOT, MT Manager, QTM, C3D and manifest parsers and require a `Result` (never a panic), plus inputs
+//! the DOT, DOT Server, MT Manager, generic raw-IMU and marker CSV, QTM, C3D, manifest and review.toml parsers and require a `Result` (never a panic), plus inputs
 //! that panicked (or would have) an earlier version, kept as regression tests.
 //!
 //! The number of cases per property is `PROPTEST_CASES` (default 256 here); a long run:
@@ -169,6 +169,11 @@ fn all_parsers(bytes: &[u8]) {
         io::c3d::parse(p, bytes).map(|_| ()),
         io::parse_mocap(p, bytes).map(|_| ()),
         io::manifest::parse_session(Path::new("/nonexistent/session.toml"), bytes, false).map(|_| ()),
+        io::dot_server::parse(p, bytes, None).map(|_| ()),
+        io::generic::parse_imu_csv(p, bytes, &io::generic::Preset::GaitmapLeft.layout()).map(|_| ()),
+        io::generic::parse_imu_csv(p, bytes, &io::generic::Preset::Xio.layout()).map(|_| ()),
+        io::generic::parse_marker_csv(p, bytes, &io::generic::MarkerLayout::gaitmap()).map(|_| ()),
+        fpalab::review::parse(p, bytes).map(|_| ()),
     ] {
         if let Err(e) = r {
             let s = e.to_string();

@@ -104,7 +104,12 @@ fn error_source_table() {
     for name in ["imu_noise", "heel_strike_ringing", "sample_time_wrap", "sync_offset", "sensor_position"] {
         let r = get(name);
         for c in [0, 2] {
-            assert!((r[c].1 - none[c].1).abs() < 0.03, "{name}: trajectory MAE {:.3}° vs {:.3}° errors off", r[c].1, none[c].1);
+            assert!(
+                (r[c].1 - none[c].1).abs() < 0.03,
+                "{name}: trajectory MAE {:.3}° vs {:.3}° errors off",
+                r[c].1,
+                none[c].1
+            );
         }
     }
     // Marker placement moves the optical calibration only; the dynamic calibration's axis error the dynamic

@@ -160,7 +160,10 @@ fn readme_table10_matches_validate_on_the_simulated_cohort() {
         if cal == "fixture" {
             // "The simulated fixture calibration (true yaw on the foot N(0, 4°), unknown to it) lands near the
             // thesis": its mean MAE within 1° of the thesis mean (the thesis's own calibrations differ by 0.3°).
-            assert!((sim_mean - th_mean).abs() < 1.0, "{method} fixture: mean MAE {sim_mean:.2}° vs thesis {th_mean:.2}°");
+            assert!(
+                (sim_mean - th_mean).abs() < 1.0,
+                "{method} fixture: mean MAE {sim_mean:.2}° vs thesis {th_mean:.2}°"
+            );
         } else if method == "trajectory" {
             // "The trajectory method with the optical or dynamic calibration is better than the thesis
             // participants" (the realistic error set is milder than the real lab).

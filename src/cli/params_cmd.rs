@@ -18,7 +18,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         None => Params::defaults_commented_toml(),
         Some(name) => {
             // clap has checked the name against PRESETS (exit code 2 otherwise).
-            let p = preset(name).ok_or_else(|| anyhow::anyhow!("unknown parameter set {name} ({})", PRESETS.join(", ")))?;
+            let p =
+                preset(name).ok_or_else(|| anyhow::anyhow!("unknown parameter set {name} ({})", PRESETS.join(", ")))?;
             p.commented_toml(&format!("the named set `{}` (fpalab params --preset)", name.to_ascii_lowercase()))
         }
     };

@@ -14,193 +14,19 @@
 //! angular rate rad/s (S), time s since the first sample.
 
 use crate::error::{Error, Result};
-use crate::model::{ImuRecording, MarkerNames, MarkerTrajectory, MocapRecording, SourceInfo};
+use crate::model::{ImuRecording, MarkerTrajectory, MocapRecording, SourceInfo};
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Standard gravity used to convert accelerations given in g, m/s².
 pub const G0_MPS2: f64 = 9.80665;
 
-/// Unit of the accelerometer columns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum AccUnit {
-    /// m/s² (specific force).
-    #[default]
-    Mps2,
-    /// Multiples of standard gravity (9.80665 m/s²).
-    G,
-}
-
-/// Unit of the gyroscope columns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum GyrUnit {
-    /// Degrees per second.
-    #[default]
-    Dps,
-    /// Radians per second.
-    Radps,
-}
-
-/// Unit of a time column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum TimeUnit {
-    #[default]
-    S,
-    Ms,
-    Us,
-}
-
-impl TimeUnit {
-    /// Seconds per unit.
-    pub fn to_s(self) -> f64 {
-        match self {
-            TimeUnit::S => 1.0,
-            TimeUnit::Ms => 1e-3,
-            TimeUnit::Us => 1e-6,
-        }
-    }
-}
-
-/// Where the sample times come from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase", deny_unknown_fields)]
-pub enum TimeSource {
-    /// A time column (its name and unit). Times are made relative to the first sample.
-    Column { name: String, unit: TimeUnit },
-    /// No usable time column: sample `i` is at `i / rate_hz` s.
-    Rate { rate_hz: f64 },
-}
-
-/// The column mapping of a raw IMU CSV file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ImuLayout {
-    /// Number of header rows (1 or 2). With 2, columns are named `row1/row2`.
-    #[serde(default = "one")]
-    pub header_rows: usize,
-    /// Field separator (default `,`).
-    #[serde(default = "comma")]
-    pub delimiter: char,
-    pub time: TimeSource,
-    /// Accelerometer x, y, z column names.
-    pub acc: [String; 3],
-    pub acc_unit: AccUnit,
-    /// Gyroscope x, y, z column names.
-    pub gyr: [String; 3],
-    pub gyr_unit: GyrUnit,
-    /// Optional magnetometer x, y, z column names (kept in the file's unit).
-    #[serde(default)]
-    pub mag: Option<[String; 3]>,
-    /// Human-readable format name for `inspect` and the GUI.
-    #[serde(default = "generic_name")]
-    pub format_name: String,
-}
-
-fn one() -> usize {
-    1
-}
-fn comma() -> char {
-    ','
-}
-fn generic_name() -> String {
-    "generic IMU CSV".into()
-}
-
-/// Named layouts of real files (see `tests/data/` and `docs/realdata.md`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Preset {
-    /// gaitmap `example_data/imu_sample.csv`, the `left_sensor` columns (NilsPod, 204.8 Hz, m/s², deg/s).
-    GaitmapLeft,
-    /// gaitmap `example_data/imu_sample.csv`, the `right_sensor` columns.
-    GaitmapRight,
-    /// x-io Gait-Tracking `short_walk.csv` (NGIMU: `Time (s)`, gyro deg/s, acc g).
-    Xio,
-}
-
-impl Preset {
-    /// All presets with their CLI names.
-    pub const ALL: [(Preset, &'static str); 3] =
-        [(Preset::GaitmapLeft, "gaitmap-left"), (Preset::GaitmapRight, "gaitmap-right"), (Preset::Xio, "xio")];
-
-    /// The preset called `name` (`gaitmap-left`, `gaitmap-right`, `xio`; case-insensitive, `x-io` too).
-    pub fn from_name(name: &str) -> Result<Preset> {
-        let n = name.trim().to_ascii_lowercase();
-        let n = if n == "x-io" || n == "ngimu" { "xio".to_string() } else { n };
-        Preset::ALL.iter().find(|(_, s)| *s == n).map(|(p, _)| *p).ok_or_else(|| {
-            Error::Other(format!(
-                "unknown IMU preset `{name}`; expected one of: {}",
-                Preset::ALL.iter().map(|(_, s)| *s).collect::<Vec<_>>().join(", ")
-            ))
-        })
-    }
-
-    pub fn name(self) -> &'static str {
-        Preset::ALL.iter().find(|(p, _)| *p == self).map(|(_, s)| *s).unwrap_or("")
-    }
-
-    /// The foot the preset's columns belong to, where the file says so.
-    pub fn side(self) -> Option<crate::model::Side> {
-        match self {
-            Preset::GaitmapLeft => Some(crate::model::Side::Left),
-            Preset::GaitmapRight => Some(crate::model::Side::Right),
-            Preset::Xio => None,
-        }
-    }
-
-    /// The column mapping.
-    pub fn layout(self) -> ImuLayout {
-        match self {
-            Preset::GaitmapLeft | Preset::GaitmapRight => {
-                let s = if self == Preset::GaitmapLeft { "left_sensor" } else { "right_sensor" };
-                let c = |a: &str| format!("{s}/{a}");
-                ImuLayout {
-                    header_rows: 2,
-                    delimiter: ',',
-                    time: TimeSource::Rate { rate_hz: 204.8 },
-                    acc: [c("acc_x"), c("acc_y"), c("acc_z")],
-                    acc_unit: AccUnit::Mps2,
-                    gyr: [c("gyr_x"), c("gyr_y"), c("gyr_z")],
-                    gyr_unit: GyrUnit::Dps,
-                    mag: None,
-                    format_name: format!("gaitmap IMU CSV ({s})"),
-                }
-            }
-            Preset::Xio => ImuLayout {
-                header_rows: 1,
-                delimiter: ',',
-                time: TimeSource::Column { name: "Time (s)".into(), unit: TimeUnit::S },
-                acc: ["Accelerometer X (g)".into(), "Accelerometer Y (g)".into(), "Accelerometer Z (g)".into()],
-                acc_unit: AccUnit::G,
-                gyr: ["Gyroscope X (deg/s)".into(), "Gyroscope Y (deg/s)".into(), "Gyroscope Z (deg/s)".into()],
-                gyr_unit: GyrUnit::Dps,
-                mag: None,
-                format_name: "x-io NGIMU CSV".into(),
-            },
-        }
-    }
-
-    /// Marker layout and names of the mocap file that goes with the preset, if there is one
-    /// (gaitmap: `mocap_sample.csv`, heel = `FCC`, toe = `TOE`, fifth metatarsal = `FM5`, no FM1).
-    pub fn markers(self) -> Option<(MarkerLayout, MarkerNames)> {
-        let p = match self {
-            Preset::GaitmapLeft => "L_",
-            Preset::GaitmapRight => "R_",
-            Preset::Xio => return None,
-        };
-        let names = MarkerNames {
-            heel: format!("{p}FCC"),
-            toe: Some(format!("{p}TOE")),
-            fifth_metatarsal: Some(format!("{p}FM5")),
-            ..Default::default()
-        };
-        Some((MarkerLayout::gaitmap(), names))
-    }
-}
+// The layout types (units, time source, IMU and marker layouts, presets, the manifest formats) are plain
+// data in `model::csv_layout`, below every stage; the readers here implement them.
+pub use crate::model::csv_layout::{
+    AccUnit, GyrUnit, ImuCsvFormat, ImuLayout, MarkerCsvFormat, MarkerLayout, Preset, TimeSource, TimeUnit,
+};
 
 /// Recognise a preset layout from the first two lines of a file: x-io's `Time (s),Gyroscope X (deg/s),…`
 /// header, or gaitmap's `sensor` / `axis` rows with `left_sensor`/`right_sensor` (then `side` picks the
@@ -238,6 +64,11 @@ pub fn read_with_preset(path: &Path, preset: Preset) -> Result<ImuRecording> {
 /// The text of a file, with a file error naming it (a UTF-8 byte-order mark is dropped).
 fn read_text(path: &Path) -> Result<String> {
     let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read: {e}")))?;
+    text_of(path, bytes)
+}
+
+/// The file's bytes as text without a UTF-8 byte-order mark; `path` names the file in the error.
+fn text_of(path: &Path, bytes: Vec<u8>) -> Result<String> {
     let mut text = String::from_utf8(bytes).map_err(|e| Error::file(path, format!("not UTF-8 text: {e}")))?;
     if text.starts_with('\u{feff}') {
         text.drain(..'\u{feff}'.len_utf8());
@@ -402,7 +233,15 @@ impl<'a> Table<'a> {
 /// Read a raw IMU CSV with an explicit layout. Exact duplicate rows (same time, same values — x-io writes
 /// some) are dropped and counted in `metadata["duplicate_rows_dropped"]`; times must not go backwards.
 pub fn read_imu_csv(path: &Path, layout: &ImuLayout) -> Result<ImuRecording> {
-    let text = read_text(path)?;
+    parse_imu_csv_text(path, read_text(path)?, layout)
+}
+
+/// [`read_imu_csv`] on bytes already in memory (`path` names the file in errors): the fuzz target's entry.
+pub fn parse_imu_csv(path: &Path, bytes: &[u8], layout: &ImuLayout) -> Result<ImuRecording> {
+    parse_imu_csv_text(path, text_of(path, bytes.to_vec())?, layout)
+}
+
+fn parse_imu_csv_text(path: &Path, text: String, layout: &ImuLayout) -> Result<ImuRecording> {
     let table = Table::parse(path, &text, layout.header_rows, layout.delimiter)?;
     let rows = &table.rows;
     let cols3 = |c: &[String; 3]| -> Result<[usize; 3]> {
@@ -497,37 +336,24 @@ pub fn read_imu_csv(path: &Path, layout: &ImuLayout) -> Result<ImuRecording> {
     })
 }
 
-/// The layout of a marker CSV: header rows, unit, rate.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MarkerLayout {
-    /// Header rows: 2 = marker-name row + axis row (`x`/`y`/`z`), the gaitmap layout.
-    pub header_rows: usize,
-    /// Metres per file unit (mm → 0.001).
-    pub unit_m: f64,
-    /// Frame rate, Hz (the file has no time column).
-    pub rate_hz: f64,
-    #[serde(default = "comma")]
-    pub delimiter: char,
-}
-
-impl MarkerLayout {
-    /// gaitmap's `mocap_sample.csv`: two header rows (marker, axis), an index column, mm, 100 Hz.
-    pub fn gaitmap() -> Self {
-        MarkerLayout { header_rows: 2, unit_m: 0.001, rate_hz: 100.0, delimiter: ',' }
-    }
-}
-
 /// Read a marker CSV with two header rows (marker names; axes `x`, `y`, `z`). Columns whose axis is not
 /// x/y/z (an index column) are ignored. Empty or NaN fields are "not seen".
 pub fn read_marker_csv(path: &Path, layout: &MarkerLayout) -> Result<MocapRecording> {
+    parse_marker_csv_text(path, read_text(path)?, layout)
+}
+
+/// [`read_marker_csv`] on bytes already in memory (`path` names the file in errors): the fuzz target's entry.
+pub fn parse_marker_csv(path: &Path, bytes: &[u8], layout: &MarkerLayout) -> Result<MocapRecording> {
+    parse_marker_csv_text(path, text_of(path, bytes.to_vec())?, layout)
+}
+
+fn parse_marker_csv_text(path: &Path, text: String, layout: &MarkerLayout) -> Result<MocapRecording> {
     if layout.header_rows != 2 {
         return Err(Error::file(path, "the generic marker reader needs 2 header rows (marker, axis)"));
     }
     if !(layout.rate_hz.is_finite() && layout.rate_hz > 0.0 && layout.unit_m > 0.0) {
         return Err(Error::file(path, "marker layout needs rate_hz > 0 and unit_m > 0"));
     }
-    let text = read_text(path)?;
     let table = Table::parse(path, &text, 2, layout.delimiter)?;
     let (names, rows) = (&table.names, &table.rows);
     // marker name → [col x, col y, col z]
@@ -606,15 +432,6 @@ pub fn read_marker_csv(path: &Path, layout: &MarkerLayout) -> Result<MocapRecord
     })
 }
 
-/// How a session reads its raw IMU CSV files (manifest table `[imu]`): a named [`Preset`] or an explicit
-/// [`ImuLayout`]. Applies to every IMU file of the session (trials and calibration trials).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ImuCsvFormat {
-    /// The preset it came from, if any (recorded in `metadata["preset"]`).
-    pub preset: Option<Preset>,
-    pub layout: ImuLayout,
-}
-
 impl ImuCsvFormat {
     /// Read one file with this format.
     pub fn read(&self, path: &Path) -> Result<ImuRecording> {
@@ -623,15 +440,6 @@ impl ImuCsvFormat {
             None => read_imu_csv(path, &self.layout),
         }
     }
-}
-
-/// How a session reads its mocap files when they are generic marker CSVs (manifest table `[mocap]`):
-/// the layout (header rows, unit, frame rate) and an optional renaming of the file's marker names.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MarkerCsvFormat {
-    pub layout: MarkerLayout,
-    /// `(name in the file, name used in [markers])` pairs, applied after reading ([`rename_markers`]).
-    pub rename: Vec<(String, String)>,
 }
 
 impl MarkerCsvFormat {

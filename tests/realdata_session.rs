@@ -7,7 +7,7 @@ mod realdata_common;
 use fpalab::io::{self, generic};
 use fpalab::model::{Session, Side};
 use fpalab::params::{CalibrationMode, OrientationSource, Params};
-use fpalab::validate::{self, StepRow};
+use fpalab::validate::{self, StrideRow};
 use realdata_common::*;
 use std::path::Path;
 
@@ -19,7 +19,7 @@ fn session(side: &str) -> Session {
 }
 
 /// Straight strides of one calibration with both FPAs.
-fn straight<'a>(steps: &'a [StepRow], cal: &str) -> Vec<&'a StepRow> {
+fn straight<'a>(steps: &'a [StrideRow], cal: &str) -> Vec<&'a StrideRow> {
     steps
         .iter()
         .filter(|r| r.calibration == cal && r.excluded.is_empty())
@@ -28,7 +28,7 @@ fn straight<'a>(steps: &'a [StepRow], cal: &str) -> Vec<&'a StepRow> {
 }
 
 /// The error figures of `validate`'s rows (algorithm − optical), as `realdata_common::figures`.
-fn figs(rows: &[&StepRow], pdp: bool) -> Figures {
+fn figs(rows: &[&StrideRow], pdp: bool) -> Figures {
     let pairs: Vec<Pair> = rows
         .iter()
         .map(|r| Pair {

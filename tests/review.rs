@@ -163,7 +163,7 @@ fn validate_honours_review_and_ignore_review() {
     let params = Params::default();
     let cals = [CalibrationMode::Fixture, CalibrationMode::Dynamic];
     let before = validate::validate_cohort(&cohort, &cals, &params, &|| {}).unwrap();
-    let used = |s: &validate::StepRow| s.trial == "NW" && s.excluded.is_empty() && s.fpa_optical_deg.is_some();
+    let used = |s: &validate::StrideRow| s.trial == "NW" && s.excluded.is_empty() && s.fpa_optical_deg.is_some();
     // a stride in the statistics, named 0.1 s off its start
     let target = before.steps.iter().find(|s| used(s) && s.calibration == "fixture").unwrap().clone();
     let n_cell = |v: &validate::Validation, cal: &str, method: &str, cond: &str| {

@@ -5,7 +5,7 @@
 use super::{Figure, HLine, Legend, Panel, Rgb, Series, VSpan};
 use crate::validate::stats;
 use crate::validate::summary::{alg_fpa, METHODS};
-use crate::validate::{RepresentativeStride, StepRow, Validation};
+use crate::validate::{RepresentativeStride, StrideRow, Validation};
 
 const CONDITIONS: [&str; 3] = ["natural", "toe-in", "toe-out"];
 
@@ -39,7 +39,7 @@ fn method_name(m: &str) -> &'static str {
     }
 }
 
-fn calibrations(steps: &[StepRow]) -> Vec<String> {
+fn calibrations(steps: &[StrideRow]) -> Vec<String> {
     let order = ["optical", "dynamic", "fixture", "none"];
     let mut c: Vec<String> = steps.iter().map(|s| s.calibration.clone()).collect();
     c.sort_by_key(|x| order.iter().position(|o| o == x).unwrap_or(9));
@@ -47,14 +47,14 @@ fn calibrations(steps: &[StepRow]) -> Vec<String> {
     c
 }
 
-fn participants(steps: &[StepRow]) -> Vec<String> {
+fn participants(steps: &[StrideRow]) -> Vec<String> {
     let mut p: Vec<String> = steps.iter().map(|s| s.participant.clone()).collect();
     p.sort();
     p.dedup();
     p
 }
 
-fn straight<'a>(steps: &'a [StepRow], cal: &'a str) -> impl Iterator<Item = &'a StepRow> + 'a {
+fn straight<'a>(steps: &'a [StrideRow], cal: &'a str) -> impl Iterator<Item = &'a StrideRow> + 'a {
     steps.iter().filter(move |s| s.calibration == cal && s.is_straight())
 }
 

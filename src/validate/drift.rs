@@ -5,7 +5,7 @@
 
 use super::stats;
 use super::summary::{alg_fpa, METHODS};
-use super::StepRow;
+use super::StrideRow;
 use std::collections::BTreeMap;
 
 /// One bin of `drift.csv`.
@@ -32,16 +32,16 @@ pub struct DriftFit {
 }
 
 /// Bins and fits from the step table (condition `mixed` only).
-pub fn drift_curve(steps: &[StepRow], bin_s: f64) -> (Vec<DriftBin>, Vec<DriftFit>) {
+pub fn drift_curve(steps: &[StrideRow], bin_s: f64) -> (Vec<DriftBin>, Vec<DriftFit>) {
     drift_curve_of(steps, bin_s, Some("mixed"))
 }
 
 /// Bins and fits of the steps of `condition` (every step when `None`: the workbench's drift view of
 /// whatever trial is open).
-pub fn drift_curve_of(steps: &[StepRow], bin_s: f64, condition: Option<&str>) -> (Vec<DriftBin>, Vec<DriftFit>) {
+pub fn drift_curve_of(steps: &[StrideRow], bin_s: f64, condition: Option<&str>) -> (Vec<DriftBin>, Vec<DriftFit>) {
     let mut bins = Vec::new();
     let mut fits = Vec::new();
-    let of_cond = |s: &StepRow| condition.is_none_or(|c| s.condition == c);
+    let of_cond = |s: &StrideRow| condition.is_none_or(|c| s.condition == c);
     let mut cals: Vec<&str> = steps.iter().filter(|s| of_cond(s)).map(|s| s.calibration.as_str()).collect();
     cals.sort();
     cals.dedup();

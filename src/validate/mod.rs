@@ -11,6 +11,7 @@
 pub mod drift;
 pub mod matching;
 pub mod report;
+pub mod reviewer;
 pub mod sensor_on_shoe;
 pub mod stats;
 pub mod summary;
@@ -28,7 +29,7 @@ use rayon::prelude::*;
 
 /// One row of `steps.csv`: one stride of one trial with one calibration — the crate's one stride-table
 /// row, [`crate::export::stride_table::StrideRow`].
-pub use crate::export::stride_table::StrideRow as StepRow;
+pub use crate::export::stride_table::StrideRow;
 
 /// What happened to one trial.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,7 +90,7 @@ pub struct RepresentativeStride {
 #[derive(Debug, Clone, Default)]
 pub struct SessionValidation {
     pub participant: String,
-    pub steps: Vec<StepRow>,
+    pub steps: Vec<StrideRow>,
     pub trials: Vec<TrialReport>,
     pub static_mount: Option<sensor_on_shoe::StaticMount>,
     /// Sensor-in-foot angles of each fixture-attachment static trial (`calibration.attachment_mocap`,
@@ -120,7 +121,7 @@ pub struct Validation {
     /// The calibrations asked for, in order (which trials computed each: `TrialReport::calibrations`).
     pub calibrations: Vec<CalibrationMode>,
     pub sessions: Vec<SessionValidation>,
-    pub steps: Vec<StepRow>,
+    pub steps: Vec<StrideRow>,
     pub summary: Vec<summary::SummaryRow>,
     pub anovas: Vec<summary::AnovaResult>,
     pub drift_bins: Vec<drift::DriftBin>,
@@ -168,7 +169,7 @@ pub fn validate_cohort_with(
         .map(|s| {
             let r = validate_session(s, calibrations, params).and_then(|mut v| {
                 if !options.ignore_review {
-                    crate::review::apply_to_session_validation(s, &mut v)?;
+                    reviewer::apply_to_session_validation(s, &mut v)?;
                 }
                 Ok(v)
             });
@@ -188,7 +189,7 @@ pub fn validate_cohort_with(
 
 /// Statistics over already validated sessions.
 pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
-    let steps: Vec<StepRow> = sessions.iter().flat_map(|s| s.steps.iter().cloned()).collect();
+    let steps: Vec<StrideRow> = sessions.iter().flat_map(|s| s.steps.iter().cloned()).collect();
     let summary = summary::summarize(&steps);
     let anovas = summary::anovas(&steps);
     let (drift_bins, drift_fits) = drift::drift_curve(&steps, params.validation.drift_bin_s);
@@ -289,7 +290,7 @@ pub fn validate_session(
 
 /// What one trial contributes to its [`SessionValidation`].
 struct TrialOutput {
-    steps: Vec<StepRow>,
+    steps: Vec<StrideRow>,
     report: TrialReport,
     mount_changes: Vec<sensor_on_shoe::MountChange>,
     /// The first calibration's representative straight stride, if any.
@@ -598,7 +599,7 @@ fn validate_trial(
     };
     for (mode, est) in &estimates {
         for k in 0..est.strides.len() {
-            let Some(mut row) = StepRow::from_estimate(&meta, est, k) else { continue };
+            let Some(mut row) = StrideRow::from_estimate(&meta, est, k) else { continue };
             let m = matches.get(k);
             row.calibration = mode.as_str().to_string();
             row.t_start_mocap_s = m.and_then(|m| m.t_start_mocap_s);

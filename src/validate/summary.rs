@@ -8,14 +8,14 @@
 //! are over strides. Condition `walking` pools natural, toe-in and toe-out.
 
 use super::stats::{self, Agreement};
-use super::StepRow;
+use super::StrideRow;
 use std::collections::BTreeMap;
 
 /// The two FPA methods as they appear in the outputs.
 pub const METHODS: [&str; 2] = ["pdp", "trajectory"];
 
 /// The algorithm's FPA of a step for `method` (`pdp` | `trajectory`).
-pub fn alg_fpa(s: &StepRow, method: &str) -> Option<f64> {
+pub fn alg_fpa(s: &StrideRow, method: &str) -> Option<f64> {
     match method {
         "pdp" => s.fpa_pdp_deg,
         _ => s.fpa_traj_deg,
@@ -50,7 +50,7 @@ pub struct SummaryRow {
 }
 
 /// Pairs (algorithm, optical) of the straight strides of a step set for `method`.
-pub fn pairs<'a>(steps: impl Iterator<Item = &'a StepRow>, method: &str) -> Vec<(f64, f64)> {
+pub fn pairs<'a>(steps: impl Iterator<Item = &'a StrideRow>, method: &str) -> Vec<(f64, f64)> {
     steps.filter(|s| s.excluded.is_empty()).filter_map(|s| Some((alg_fpa(s, method)?, s.fpa_optical_deg?))).collect()
 }
 
@@ -64,7 +64,7 @@ fn conditions_of(cond: &str) -> Vec<&str> {
 
 /// All rows, ordered calibration → method → condition (natural, toe-in, toe-out, mixed, walking);
 /// cells without straight strides are left out.
-pub fn summarize(steps: &[StepRow]) -> Vec<SummaryRow> {
+pub fn summarize(steps: &[StrideRow]) -> Vec<SummaryRow> {
     let mut cals: Vec<&str> = steps.iter().map(|s| s.calibration.as_str()).collect();
     cals.sort();
     cals.dedup();
@@ -73,7 +73,7 @@ pub fn summarize(steps: &[StepRow]) -> Vec<SummaryRow> {
         for method in METHODS {
             for cond in ["natural", "toe-in", "toe-out", "mixed", "walking"] {
                 let conds = conditions_of(cond);
-                let cell: Vec<&StepRow> =
+                let cell: Vec<&StrideRow> =
                     steps.iter().filter(|s| s.calibration == cal && conds.contains(&s.condition.as_str())).collect();
                 let p = pairs(cell.iter().copied(), method);
                 if p.is_empty() {
@@ -134,10 +134,10 @@ pub struct AnovaResult {
     pub anova: Option<stats::RmAnova>,
 }
 
-type Getter = Box<dyn Fn(&StepRow) -> Option<f64>>;
+type Getter = Box<dyn Fn(&StrideRow) -> Option<f64>>;
 
 /// The ANOVAs: the optical FPA (once) and each calibration × method (thesis: 7 tests).
-pub fn anovas(steps: &[StepRow]) -> Vec<AnovaResult> {
+pub fn anovas(steps: &[StrideRow]) -> Vec<AnovaResult> {
     let mut cals: Vec<&str> = steps.iter().map(|s| s.calibration.as_str()).collect();
     cals.sort();
     cals.dedup();
@@ -145,11 +145,11 @@ pub fn anovas(steps: &[StepRow]) -> Vec<AnovaResult> {
     let mut measures: Vec<(String, String, Getter)> = Vec::new();
     if let Some(first) = cals.first() {
         let c = first.to_string();
-        measures.push(("optical".into(), c.clone(), Box::new(|s: &StepRow| s.fpa_optical_deg)));
+        measures.push(("optical".into(), c.clone(), Box::new(|s: &StrideRow| s.fpa_optical_deg)));
     }
     for cal in &cals {
         for m in METHODS {
-            measures.push((m.to_string(), cal.to_string(), Box::new(move |s: &StepRow| alg_fpa(s, m))));
+            measures.push((m.to_string(), cal.to_string(), Box::new(move |s: &StrideRow| alg_fpa(s, m))));
         }
     }
     for (measure, cal, get) in measures {

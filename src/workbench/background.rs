@@ -133,7 +133,7 @@ impl StatsCache {
         let mut steps = v.steps.clone();
         if let (Some(sess), Some(r)) = (session, review) {
             let trials: Vec<&str> = sess.trials.iter().map(|t| t.name.as_str()).collect();
-            crate::review::apply_to_steps(r, &mut steps, &trials);
+            crate::validate::reviewer::apply_to_steps(r, &mut steps, &trials);
         }
         self.summary = crate::validate::summary::summarize(&steps);
     }

@@ -52,6 +52,9 @@ pub struct CalibrationData {
     /// The sensor position in the foot measured by mocap in the static trial (cluster fit vs HEE/FMV,
     /// [`calibration::optical_sensor_position_in_foot`]), m; `None` without a usable static mocap trial.
     pub optical_sensor_position_in_foot_m: Option<[f64; 3]>,
+    /// The readers' warnings about the calibration files ([`io::reader_warnings`]: a static mocap trial
+    /// cut short, clipping, units), each naming its file: carried into every trial's warnings.
+    pub warnings: Vec<String>,
 }
 
 impl CalibrationData {
@@ -158,8 +161,10 @@ pub fn walking_calibration(
     Ok((c, note))
 }
 
-/// Read a session's calibration trials. Missing optional files are left `None`; files that are named
-/// but unreadable are errors.
+/// Read a session's calibration trials. Missing optional files are left `None`; IMU files that are named
+/// but unreadable are errors. A static mocap trial that cannot be read or fitted leaves the optical
+/// calibration unsupported (`optical: Some(Err(…))`, the reason in the fallback note), except with
+/// `session.strict`, where a file the reader refuses (cut short) is an error.
 pub fn load_calibration_data(session: &Session) -> Result<CalibrationData> {
     let c = &session.calibration;
     let mut out = CalibrationData {
@@ -169,6 +174,7 @@ pub fn load_calibration_data(session: &Session) -> Result<CalibrationData> {
     };
     if let Some(p) = &c.static_imu {
         let rec = read_session_imu(session, p)?;
+        out.warnings.extend(io::reader_warnings(&rec.source, &rec.metadata));
         let (acc, _) = sensor_acc_gyr(&rec)?;
         out.static_acc_s_mps2 = Some(match c.static_imu_window_s {
             None => acc,
@@ -187,10 +193,18 @@ pub fn load_calibration_data(session: &Session) -> Result<CalibrationData> {
     }
     if let Some(p) = &c.dynamic_imu {
         let rec = read_session_imu(session, p)?;
+        out.warnings.extend(io::reader_warnings(&rec.source, &rec.metadata));
         out.flexion_gyr_s_radps = Some(sensor_acc_gyr(&rec)?.1);
     }
     if let Some(p) = &c.static_mocap {
-        let (cal, pos) = optical_from_static(session, p);
+        let (cal, pos) = match read_session_mocap(session, p) {
+            Ok(rec) => {
+                out.warnings.extend(io::reader_warnings(&rec.source, &rec.metadata));
+                optical_from_static(session, &rec)
+            }
+            Err(e) if session.strict => return Err(e),
+            Err(e) => (Err(e.to_string()), None),
+        };
         out.optical = Some(cal);
         out.optical_sensor_position_in_foot_m = pos;
     }
@@ -218,11 +232,12 @@ pub fn read_session_imu(session: &Session, path: &Path) -> Result<ImuRecording> 
 }
 
 /// Read one of a session's mocap files: as a generic marker CSV when the manifest has a `[mocap]` table
-/// ([`Session::mocap_format`]), else [`io::read_mocap`] (Qualisys TSV or C3D, detected). Metres, lab frame.
+/// ([`Session::mocap_format`]), else [`io::read_mocap_with`] (Qualisys TSV or C3D, detected; a file cut
+/// short is read with a `warning.truncated` entry, or refused when [`Session::strict`]). Metres, lab frame.
 pub fn read_session_mocap(session: &Session, path: &Path) -> Result<crate::model::MocapRecording> {
     match &session.mocap_format {
         Some(f) => f.read(path),
-        None => io::read_mocap(path),
+        None => io::read_mocap_with(path, session.strict),
     }
 }
 
@@ -253,10 +268,9 @@ pub fn recording_signals(
 /// markers (when the fit works).
 fn optical_from_static(
     session: &Session,
-    path: &Path,
+    rec: &crate::model::MocapRecording,
 ) -> (std::result::Result<SensorToFoot, String>, Option<[f64; 3]>) {
     let fit = || -> std::result::Result<(SensorToFoot, Option<[f64; 3]>), String> {
-        let rec = read_session_mocap(session, path).map_err(|e| e.to_string())?;
         let mk = &session.markers;
         if mk.sensor_cluster.len() < 3 {
             return Err("optical calibration needs ≥ 3 [markers.sensor_cluster] entries in the manifest".into());
@@ -265,14 +279,14 @@ fn optical_from_static(
         let mut in_lab = Vec::new();
         for (name, xyz) in &mk.sensor_cluster {
             in_s.push(Vector3::new(xyz[0], xyz[1], xyz[2]));
-            in_lab.push(crate::mocap::mean_marker(&rec, name)?);
+            in_lab.push(crate::mocap::mean_marker(rec, name)?);
         }
-        let heel = crate::mocap::mean_marker(&rec, &mk.heel)?;
+        let heel = crate::mocap::mean_marker(rec, &mk.heel)?;
         let fm1 = mk.first_metatarsal.as_deref().ok_or("manifest has no markers.first_metatarsal")?;
         let fm5 = mk.fifth_metatarsal.as_deref().ok_or("manifest has no markers.fifth_metatarsal")?;
-        let (fm1, fm5) = (crate::mocap::mean_marker(&rec, fm1)?, crate::mocap::mean_marker(&rec, fm5)?);
+        let (fm1, fm5) = (crate::mocap::mean_marker(rec, fm1)?, crate::mocap::mean_marker(rec, fm5)?);
         let (a, b) = match mk.between_metatarsals.as_deref() {
-            Some(n) => crate::mocap::fmv_weights(&fm1, &fm5, &crate::mocap::mean_marker(&rec, n)?),
+            Some(n) => crate::mocap::fmv_weights(&fm1, &fm5, &crate::mocap::mean_marker(rec, n)?),
             None => (0.5, 0.5),
         };
         let fmv = crate::mocap::fmv(&fm1, &fm5, a, b);
@@ -388,6 +402,7 @@ pub fn trial_inputs(
     let params = &*session_params(data, params);
     let (recording, signals, mut warnings) = recording_signals(read_session_imu(session, &trial.imu)?, params)?;
     warnings.extend(default_sensor_position_warning(params));
+    warnings.extend(data.warnings.iter().cloned());
     let mode = data.supported_mode(params.calibration);
     let cal = if mode == CalibrationMode::Walking {
         warnings.extend(fallback_note(data, params.calibration));

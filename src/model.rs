@@ -396,6 +396,10 @@ pub struct Session {
     /// How the session's mocap files are read when they are generic marker CSVs (manifest `[mocap]`);
     /// `None` = detect the format from each file (Qualisys TSV, C3D).
     pub mocap_format: Option<csv_layout::MarkerCsvFormat>,
+    /// Refuse mocap files cut short (a Qualisys TSV with fewer rows than `NO_OF_FRAMES`, a C3D whose data
+    /// ends early or whose `POINT:UNITS` is unknown) instead of reading them with a warning: `--strict` on
+    /// `analyze` and `validate`. Not a manifest key (`false` when loaded).
+    pub strict: bool,
 }
 
 impl Session {

@@ -2,6 +2,7 @@
 //! the real Vicon Plug-in Gait C3D beside Vicon's own foot progression angles (docs/formats.md).
 #![cfg(feature = "cli")]
 
+use fpalab::cli::analyze::FileArgs;
 use fpalab::cli::mocap::{self, Args};
 use fpalab::model::{MarkerTrajectory, MocapRecording, Side};
 use fpalab::params::Params;
@@ -169,10 +170,7 @@ fn cli_writes_a_tidy_csv_and_never_overwrites_without_force() {
         toe: None,
         walkway: None,
         walkway_axis: 1,
-        params: None,
-        out: Some(out.clone()),
-        force,
-        strict: false,
+        files: FileArgs { params: None, out: Some(out.clone()), force, strict: false },
         rate_hz: None,
         unit: "mm".into(),
     };

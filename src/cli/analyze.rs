@@ -34,16 +34,8 @@ pub struct Args {
     /// Instrumented foot; required for a single IMU file, overrides the manifest otherwise.
     #[arg(long, value_parser = parse_side)]
     pub side: Option<Side>,
-    /// Parameter file (TOML, see `fpalab params`), or a named set: heijs2023 (the thesis, default),
-    /// tan2021, fpalab (docs/accuracy.md).
-    #[arg(long)]
-    pub params: Option<PathBuf>,
-    /// Write the stride table to this CSV file.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Overwrite --out if it exists.
-    #[arg(long)]
-    pub force: bool,
+    #[command(flatten)]
+    pub files: FileArgs,
     /// Column layout of a raw IMU CSV (single file only): gaitmap-left, gaitmap-right, xio.
     #[arg(long)]
     pub preset: Option<String>,
@@ -57,6 +49,27 @@ pub struct Args {
     /// `fpalab inspect FILE` lists them (case and `:` do not matter). Overrides `[imu] sensor` of a manifest.
     #[arg(long, value_name = "ADDRESS")]
     pub sensor: Option<String>,
+}
+
+/// The parameter-file, output and strictness options of the commands that write one stride table
+/// (`analyze`, `mocap`).
+#[derive(Debug, clap::Args)]
+pub struct FileArgs {
+    /// Parameter file (TOML, see `fpalab params`), or a named set: heijs2023 (the thesis, default),
+    /// tan2021, fpalab (docs/accuracy.md).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Write the stride table to this CSV file (tidy; parameters and warnings in `#` comment lines).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite --out if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Refuse a mocap file cut short (a Qualisys TSV with fewer rows than NO_OF_FRAMES, a C3D whose data
+    /// ends before its last frame or whose POINT:UNITS is unknown) instead of reading what is there with a
+    /// warning. For `analyze`: the sessions' static mocap trials.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 fn parse_orientation(s: &str) -> Result<crate::params::OrientationSource, String> {
@@ -190,17 +203,18 @@ pub fn analyze_sessions(
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let mut params = load_params(args.params.as_deref(), args.calibration, args.method)?;
+    let mut params = load_params(args.files.params.as_deref(), args.calibration, args.method)?;
     if let Some(o) = args.orientation {
         params.orientation.source = o;
     }
     let mut stale = Vec::new();
     let trials = match resolve(&args.path)? {
         Target::Sessions(mut sessions) => {
-            if let Some(a) = &args.sensor {
-                for s in &mut sessions {
+            for s in &mut sessions {
+                if let Some(a) = &args.sensor {
                     s.imu_sensor = Some(a.clone());
                 }
+                s.strict = args.files.strict;
             }
             let mut all = analyze_sessions(&sessions, args.trial.as_deref(), args.side, &params)?;
             if !args.ignore_review {
@@ -251,12 +265,16 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         eprintln!("warning: {w}");
     }
     let refs: Vec<&TrialAnalysis> = trials.iter().collect();
-    match &args.out {
+    match &args.files.out {
         Some(out) => {
             let rows: Vec<export::stride_table::StrideRow> =
                 refs.iter().flat_map(|t| export::stride_table::StrideRow::of_analysis(t)).collect();
             let warnings = trial_warnings(&trials);
-            export::write_file(out, &export::stride_table::csv_with_warnings(&rows, &params, &warnings)?, args.force)?;
+            export::write_file(
+                out,
+                &export::stride_table::csv_with_warnings(&rows, &params, &warnings)?,
+                args.files.force,
+            )?;
             let n: usize = trials.iter().map(|t| t.estimate.strides.len()).sum();
             for w in &warnings {
                 eprintln!("warning: {w}");

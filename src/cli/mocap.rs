@@ -45,18 +45,9 @@ pub struct Args {
     /// Lab axis the walkway runs along: x or y.
     #[arg(long, default_value = "y", value_parser = parse_axis)]
     pub walkway_axis: usize,
-    /// Parameter file (TOML, see `fpalab params`): marker filter, stance speed, turn detection.
-    #[arg(long)]
-    pub params: Option<PathBuf>,
-    /// Write the stride table to this CSV file (tidy, `#` header with the definitions and parameters).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Overwrite --out if it exists.
-    #[arg(long)]
-    pub force: bool,
-    /// Refuse a file cut short instead of reading what is there with a warning.
-    #[arg(long)]
-    pub strict: bool,
+    // --params (here: marker filter, stance speed, turn detection), --out, --force, --strict.
+    #[command(flatten)]
+    pub files: crate::cli::analyze::FileArgs,
     /// Frame rate (Hz) of a marker CSV (required for one).
     #[arg(long)]
     pub rate_hz: Option<f64>,
@@ -340,17 +331,17 @@ pub fn csv(rec: &MocapRecording, feet: &[FootResult], params: &Params) -> String
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let params = crate::cli::analyze::load_params(args.params.as_deref(), None, None)?;
-    let rec = read(&args.path, args.strict, args.rate_hz, &args.unit)?;
+    let params = crate::cli::analyze::load_params(args.files.params.as_deref(), None, None)?;
+    let rec = read(&args.path, args.files.strict, args.rate_hz, &args.unit)?;
     let lab = match args.walkway.as_deref() {
         Some([a, b]) if a.is_finite() && b.is_finite() && a < b => Some(LabSettings::fixed(*a, *b, args.walkway_axis)),
         Some(v) => bail!("--walkway: expected MIN,MAX in m with MIN < MAX, got {v:?}"),
         None => None,
     };
     let feet = analyze(&rec, args.side, args.heel.as_deref(), args.toe.as_deref(), lab.as_ref(), &params)?;
-    match &args.out {
+    match &args.files.out {
         Some(out) => {
-            crate::export::write_file(out, csv(&rec, &feet, &params).as_bytes(), args.force)?;
+            crate::export::write_file(out, csv(&rec, &feet, &params).as_bytes(), args.files.force)?;
             let n: usize = feet.iter().map(|f| f.strides.len()).sum();
             eprintln!("wrote {n} strides of {} foot/feet to {}", feet.len(), out.display());
             for w in crate::io::reader_warnings(&rec.source, &rec.metadata) {

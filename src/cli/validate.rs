@@ -15,7 +15,9 @@ use std::path::PathBuf;
 pub struct Args {
     /// A session folder, a `session.toml` or a cohort folder.
     pub path: PathBuf,
-    /// Calibrations to validate (comma-separated: optical,dynamic,fixture,none). Default: optical,dynamic,fixture.
+    /// Calibrations to validate (comma-separated: optical,dynamic,fixture,walking,none). Default:
+    /// optical,dynamic,fixture. One whose trials a session lacks falls back to walking (from the walk
+    /// itself), said in the summary, the `#` headers and stats.txt.
     #[arg(long, value_delimiter = ',')]
     pub calibration: Vec<CalibrationMode>,
     /// FPA method(s) to estimate: pdp | trajectory | both (default: the parameter file's, else both).
@@ -34,6 +36,11 @@ pub struct Args {
     /// Leave out the reviewer exclusions of each session's `review.toml` (see `fpalab review`).
     #[arg(long)]
     pub ignore_review: bool,
+    /// Refuse a mocap file cut short (a Qualisys TSV with fewer rows than NO_OF_FRAMES, a C3D whose data
+    /// ends before its last frame or whose POINT:UNITS is unknown) instead of reading what is there with a
+    /// warning.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
@@ -46,7 +53,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let cals: Vec<CalibrationMode> =
         if args.calibration.is_empty() { validate::DEFAULT_CALIBRATIONS.to_vec() } else { args.calibration.clone() };
-    let cohort = match io::load_path(&args.path).with_context(|| format!("loading {}", args.path.display()))? {
+    let mut cohort = match io::load_path(&args.path).with_context(|| format!("loading {}", args.path.display()))? {
         Loaded::Session(s) => Cohort { root: s.root(), sessions: vec![s] },
         Loaded::Cohort(c) => c,
         Loaded::ImuFile(_) => anyhow::bail!(
@@ -54,6 +61,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             args.path.display()
         ),
     };
+    for s in &mut cohort.sessions {
+        s.strict = args.strict;
+    }
     let out_dir = args.out_dir.clone().unwrap_or_else(|| {
         let base = if args.path.is_dir() {
             args.path.clone()

@@ -421,6 +421,7 @@ pub fn parse_session(path: &Path, bytes: &[u8], check_files: bool) -> Result<Ses
         imu_format,
         imu_sensor,
         mocap_format,
+        strict: false,
     })
 }
 

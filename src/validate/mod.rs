@@ -54,8 +54,12 @@ pub struct TrialReport {
     pub walkway: Option<crate::model::LabSettings>,
     /// Strides excluded by the walkway limits alone (straight otherwise).
     pub n_outside_walkway_only: usize,
-    /// The calibrations whose estimate was computed for this trial, in the order asked for.
+    /// The calibrations whose estimate was computed for this trial, in the order asked for: what the
+    /// `calibration` column of its step rows says (`walking` where an asked one fell back).
     pub calibrations: Vec<CalibrationMode>,
+    /// Calibrations asked for that this trial's session cannot do (its calibration trials are missing)
+    /// and that the walking calibration replaced ([`analysis::fallback_note`] says why).
+    pub fallbacks: Vec<CalibrationMode>,
     pub warnings: Vec<String>,
 }
 
@@ -116,9 +120,13 @@ impl SessionValidation {
 /// A validated cohort (or one session) with its statistics.
 #[derive(Debug, Clone)]
 pub struct Validation {
-    /// The parameters used; `calibration` is the first calibration validated (see `calibrations`).
+    /// The parameters used; `calibration` is the first calibration computed (see `calibrations`).
     pub params: Params,
-    /// The calibrations asked for, in order (which trials computed each: `TrialReport::calibrations`).
+    /// The calibrations asked for, in order.
+    pub asked: Vec<CalibrationMode>,
+    /// The calibrations computed in at least one trial, in order: what the step rows' `calibration`
+    /// column holds (`walking` where an asked one fell back; which trials: `TrialReport::calibrations`
+    /// and `TrialReport::fallbacks`).
     pub calibrations: Vec<CalibrationMode>,
     pub sessions: Vec<SessionValidation>,
     pub steps: Vec<StrideRow>,
@@ -177,17 +185,18 @@ pub fn validate_cohort_with(
             r
         })
         .collect::<Result<Vec<_>>>()?;
-    // The echoed parameter set states what was computed: its `calibration` is the first one validated.
-    let mut params = params.clone();
-    if let Some(&c) = calibrations.first() {
-        params.calibration = c;
+    let mut v = finish(sessions, params);
+    v.asked = calibrations.to_vec();
+    // The echoed parameter set states what was computed: its `calibration` is the first one computed
+    // (the first one asked for when none was).
+    if let Some(&c) = v.calibrations.first().or(calibrations.first()) {
+        v.params.calibration = c;
     }
-    let mut v = finish(sessions, &params);
-    v.calibrations = calibrations.to_vec();
     Ok(v)
 }
 
-/// Statistics over already validated sessions.
+/// Statistics over already validated sessions (`asked` = the calibrations computed; `params` echoed as
+/// given).
 pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
     let steps: Vec<StrideRow> = sessions.iter().flat_map(|s| s.steps.iter().cloned()).collect();
     let summary = summary::summarize(&steps);
@@ -211,6 +220,7 @@ pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
     });
     Validation {
         params: params.clone(),
+        asked: calibrations.clone(),
         calibrations,
         sessions,
         steps,
@@ -222,8 +232,9 @@ pub fn finish(sessions: Vec<SessionValidation>, params: &Params) -> Validation {
     }
 }
 
-/// Validate one session with each of `calibrations` (calibrations the session cannot do are skipped
-/// with a warning). Errors only when a named file cannot be read. The trials run in parallel (rayon);
+/// Validate one session with each of `calibrations`. A calibration whose trials the session lacks falls
+/// back to the walking calibration (rows labelled `walking`, a session warning saying why, computed once
+/// when `walking` is asked for too); one that fails on a trial is skipped there with a warning. Errors only when a named file cannot be read. The trials run in parallel (rayon);
 /// the result is the same as one after the other.
 pub fn validate_session(
     session: &Session,
@@ -232,6 +243,8 @@ pub fn validate_session(
 ) -> Result<SessionValidation> {
     let data = analysis::load_calibration_data(session)?;
     let mut out = SessionValidation { participant: session.participant.clone(), ..Default::default() };
+    out.warnings.extend(data.warnings.iter().cloned());
+    out.warnings.extend(calibrations.iter().filter_map(|&c| analysis::fallback_note(&data, c)));
     let static_rec = match &session.calibration.static_mocap {
         Some(p) => Some(analysis::read_session_mocap(session, p)?),
         None => None,
@@ -255,16 +268,23 @@ pub fn validate_session(
         out.warnings.push("attachment trials need [markers.sensor_cluster]; not analysed".into());
     } else {
         // A file that cannot be read is an error; a trial whose markers do not allow the fit is a warning.
-        let mounts: Vec<(std::path::PathBuf, std::result::Result<sensor_on_shoe::StaticMount, String>)> = session
+        type Mount = (std::path::PathBuf, Vec<String>, std::result::Result<sensor_on_shoe::StaticMount, String>);
+        let mounts: Vec<Mount> = session
             .calibration
             .attachment_mocap
             .par_iter()
             .map(|p| {
                 let r = analysis::read_session_mocap(session, p)?;
-                Ok((p.clone(), sensor_on_shoe::static_mount(&session.participant, &r, &session.markers, fmv_ab)))
+                let warned = crate::io::reader_warnings(&r.source, &r.metadata);
+                Ok((
+                    p.clone(),
+                    warned,
+                    sensor_on_shoe::static_mount(&session.participant, &r, &session.markers, fmv_ab),
+                ))
             })
             .collect::<Result<_>>()?;
-        for (p, m) in mounts {
+        for (p, warned, m) in mounts {
+            out.warnings.extend(warned);
             match m {
                 Ok(m) => out.attachment_mounts.push(m),
                 Err(e) => out.warnings.push(format!("attachment trial {}: {e}", p.display())),
@@ -439,12 +459,23 @@ fn validate_trial(
         walkway: None,
         n_outside_walkway_only: 0,
         calibrations: Vec::new(),
+        fallbacks: Vec::new(),
         warnings: notes,
     };
     let mut out =
         TrialOutput { steps: Vec::new(), report: report.clone(), mount_changes: Vec::new(), representative: None };
     let mut estimates: Vec<(CalibrationMode, Estimate)> = Vec::new();
-    for &mode in calibrations {
+    for &asked in calibrations {
+        // A calibration whose trials the session lacks falls back to the walking calibration, as in
+        // `analyze` and the workbench (the session's warnings say why); its rows say `walking`. When
+        // `walking` is computed anyway (asked for too, or another calibration's fallback) it is computed once.
+        let mode = data.supported_mode(asked);
+        if mode != asked {
+            report.fallbacks.push(asked);
+            if report.calibrations.contains(&mode) || calibrations.contains(&mode) {
+                continue;
+            }
+        }
         let cal = match analysis::calibrate(mode, data, &sig, session.side, params) {
             Ok(c) => c,
             Err(e) => {
@@ -483,6 +514,7 @@ fn validate_trial(
         None => no_optical(strides.len(), Exclusion::NoMocap),
         Some(path) => {
             let raw = analysis::read_session_mocap(session, path)?;
+            report.warnings.extend(crate::io::reader_warnings(&raw.source, &raw.metadata));
             let mk = &session.markers;
             let sync_frames = if trial.sync_offset_s.is_some() {
                 0

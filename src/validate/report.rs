@@ -195,7 +195,7 @@ pub fn write_all(v: &Validation, dir: &Path, overwrite: bool) -> Result<Vec<Path
 pub fn stamp_lines(v: &Validation) -> Vec<String> {
     let trials: Vec<&super::TrialReport> = v.sessions.iter().flat_map(|x| x.trials.iter()).collect();
     let mut out = Vec::new();
-    let asked: Vec<&str> = v.calibrations.iter().map(|c| c.as_str()).collect();
+    let asked: Vec<&str> = v.asked.iter().map(|c| c.as_str()).collect();
     let computed: Vec<String> = v
         .calibrations
         .iter()
@@ -204,10 +204,26 @@ pub fn stamp_lines(v: &Validation) -> Vec<String> {
             format!("{} in {n} of {} trials", c.as_str(), trials.len())
         })
         .collect();
+    let fell_back: Vec<String> = v
+        .asked
+        .iter()
+        .filter_map(|a| {
+            let n = trials.iter().filter(|t| t.fallbacks.contains(a)).count();
+            (n > 0).then(|| format!("{} in {n}", a.as_str()))
+        })
+        .collect();
+    let fell_back = if fell_back.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " (walking in place of {} trials: their sessions lack that calibration's trials, see the warnings)",
+            fell_back.join(", ")
+        )
+    };
     out.push(format!(
-        "validated: calibration {} (asked for); computed: {}; method {}",
+        "validated: calibration {} (asked for); computed: {}{fell_back}; method {}",
         asked.join(", "),
-        computed.join(", "),
+        if computed.is_empty() { "none".to_string() } else { computed.join(", ") },
         v.params.method.as_str()
     ));
     let with_mocap: Vec<&&super::TrialReport> = trials.iter().filter(|t| t.walkway.is_some()).collect();

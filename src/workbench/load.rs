@@ -194,7 +194,10 @@ fn load_trial(session: &Session, trial: &TrialSpec, progress: &Progress) -> Resu
     progress.set(0.1, format!("calibration trials of {}", session.participant));
     let mut warnings = Vec::new();
     let cal = match crate::analysis::load_calibration_data(session) {
-        Ok(c) => Some(Arc::new(c)),
+        Ok(c) => {
+            warnings.extend(c.warnings.iter().cloned()); // the calibration files' reader warnings
+            Some(Arc::new(c))
+        }
         Err(e) => {
             warnings.push(format!("calibration trials not loaded ({e}); using the single-file calibration"));
             None

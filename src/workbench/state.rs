@@ -834,6 +834,7 @@ mod tests {
             fixture_yaw_offset_deg: 0.0,
             sensor_position_in_foot_m: None,
             optical_sensor_position_in_foot_m: None,
+            warnings: Vec::new(),
         }));
         let mut s = AppState::default();
         s.params.calibration = CalibrationMode::Dynamic;

@@ -1,0 +1,203 @@
+//! Issue 11 on `validate` and `analyze`: a calibration whose trials a session lacks falls back to the walking
+//! calibration in `validate` too (as in `analyze` and the workbench) and every output says so; `--strict`
+//! refuses mocap files cut short, and without it they are read with a warning that reaches every output.
+use fpalab::io::{self, Loaded};
+use fpalab::model::Cohort;
+use fpalab::params::{CalibrationMode, Params};
+use fpalab::simulate::{self, Protocol, SimConfig, TenMinute};
+use fpalab::validate::{self, report, Validation};
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn load(dir: &Path) -> Cohort {
+    match io::load_path(dir).unwrap() {
+        Loaded::Cohort(c) => c,
+        _ => panic!("not a cohort"),
+    }
+}
+
+/// One simulated participant (short protocol: static, flexion, NW/TI/TO trials with mocap) in `dir`.
+fn simulate_one(dir: &Path, seed: u64) -> Cohort {
+    let cfg = SimConfig {
+        participants: 1,
+        seed,
+        protocol: Protocol::Short,
+        ten_minute: TenMinute::None,
+        ..Default::default()
+    };
+    simulate::write_cohort(dir, &cfg, false, &|| {}).unwrap();
+    load(dir)
+}
+
+/// The manifest of the cohort's only session, edited by `f`.
+fn edit_manifest(c: &Cohort, f: impl Fn(&str) -> String) {
+    let p = &c.sessions[0].manifest_path;
+    let text = std::fs::read_to_string(p).unwrap();
+    let new = f(&text);
+    assert_ne!(new, text, "the edit changed nothing");
+    std::fs::write(p, new).unwrap();
+}
+
+fn header(text: &str) -> Vec<&str> {
+    text.lines().take_while(|l| l.starts_with('#')).collect()
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fpalab")).args(args).output().unwrap()
+}
+
+fn rows_of(v: &Validation, cal: &str) -> Vec<(String, usize, Option<f64>)> {
+    v.steps.iter().filter(|r| r.calibration == cal).map(|r| (r.trial.clone(), r.stride, r.fpa_traj_deg)).collect()
+}
+
+/// A session without its flexion trial, validated with `dynamic`: the walking calibration is computed in
+/// its place (the same rows as asking for `walking`), the rows say `walking`, and the CLI summary, every
+/// `#` header and stats.txt say that it fell back and why. Asking for both computes `walking` once; a
+/// session that has the trials does not fall back.
+#[test]
+fn validate_falls_back_to_the_walking_calibration_and_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = simulate_one(tmp.path(), 4);
+    let p = Params::default();
+    let v_full = validate::validate_cohort(&full, &[CalibrationMode::Dynamic], &p, &|| {}).unwrap();
+    assert!(!rows_of(&v_full, "dynamic").is_empty() && rows_of(&v_full, "walking").is_empty());
+    assert!(v_full.sessions[0].trials.iter().all(|t| t.fallbacks.is_empty()));
+    assert!(report::all_warnings(&v_full).iter().all(|w| !w.contains("using the walking calibration")));
+
+    edit_manifest(&full, |t| t.lines().filter(|l| !l.starts_with("dynamic_imu")).map(|l| format!("{l}\n")).collect());
+    let c = load(tmp.path());
+    assert!(c.sessions[0].calibration.dynamic_imu.is_none());
+    let v = validate::validate_cohort(&c, &[CalibrationMode::Dynamic], &p, &|| {}).unwrap();
+    let walking = rows_of(&v, "walking");
+    assert!(rows_of(&v, "dynamic").is_empty(), "rows labelled dynamic hold no dynamic estimate");
+    assert!(walking.iter().filter(|r| r.2.is_some()).count() >= 20, "{} walking rows", walking.len());
+    for t in &v.sessions[0].trials {
+        assert_eq!(t.fallbacks, [CalibrationMode::Dynamic], "{}", t.trial);
+        assert_eq!(t.calibrations, [CalibrationMode::Walking], "{}", t.trial);
+    }
+    assert_eq!(
+        (v.asked.as_slice(), v.calibrations.as_slice()),
+        (&[CalibrationMode::Dynamic][..], &[CalibrationMode::Walking][..])
+    );
+    assert_eq!(v.params.calibration, CalibrationMode::Walking, "the echoed parameters state what was computed");
+    let note: Vec<String> =
+        report::all_warnings(&v).into_iter().filter(|w| w.contains("using the walking calibration")).collect();
+    assert_eq!(note.len(), 1, "one note per session: {note:?}");
+    assert!(note[0].contains("dynamic needs a flexion trial (calibration.dynamic_imu)"), "{}", note[0]);
+    // It is the walking calibration: the same strides and FPAs as asking for it.
+    let v_walk = validate::validate_cohort(&c, &[CalibrationMode::Walking], &p, &|| {}).unwrap();
+    assert_eq!(walking, rows_of(&v_walk, "walking"));
+    assert!(v_walk.sessions[0].trials.iter().all(|t| t.fallbacks.is_empty()));
+    // Both asked for: walking computed once, dynamic's fallback noted.
+    let v_both =
+        validate::validate_cohort(&c, &[CalibrationMode::Walking, CalibrationMode::Dynamic], &p, &|| {}).unwrap();
+    assert_eq!(rows_of(&v_both, "walking"), walking);
+    assert_eq!(v_both.steps.len(), walking.len());
+    assert_eq!(v_both.calibrations, [CalibrationMode::Walking]);
+
+    // The CLI: summary (stdout), warnings (stderr), every `#` header, stats.txt.
+    let out = tmp.path().join("v");
+    let o = run(&[
+        "validate",
+        tmp.path().to_str().unwrap(),
+        "--calibration",
+        "dynamic",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{stderr}");
+    assert!(stdout.contains("computed: walking in 3 of 3 trials (walking in place of dynamic in 3 trials"), "{stdout}");
+    assert!(stdout.lines().any(|l| l.trim_start().starts_with("walking ")), "no walking summary row: {stdout}");
+    assert!(
+        stderr.lines().any(|l| l.starts_with("warning: P01: calibration: dynamic needs a flexion trial")),
+        "{stderr}"
+    );
+    for f in ["steps.csv", "summary.csv", "sync.csv", "drift.csv"] {
+        let text = std::fs::read_to_string(out.join(f)).unwrap();
+        let head = header(&text);
+        assert!(head.contains(&"# calibration = \"walking\""), "{f}: {head:?}");
+        assert!(
+            head.iter().any(|l| l.starts_with("# validated: calibration dynamic (asked for); computed: walking")),
+            "{f}"
+        );
+        assert!(head.iter().any(|l| l.starts_with("# warning:") && l.contains("using the walking calibration")), "{f}");
+    }
+    let steps = std::fs::read_to_string(out.join("steps.csv")).unwrap();
+    let body: Vec<&str> = steps.lines().filter(|l| !l.starts_with('#')).collect();
+    let col = body[0].split(',').position(|h| h == "calibration").unwrap();
+    assert!(body[1..].iter().all(|l| l.split(',').nth(col) == Some("walking")));
+    let stats = std::fs::read_to_string(out.join("stats.txt")).unwrap();
+    assert!(stats.contains("walking in place of dynamic in 3 trials"), "{stats}");
+    assert!(stats.contains("dynamic needs a flexion trial"), "{stats}");
+    assert!(stats.contains("walking calibration, trajectory method"), "{stats}");
+}
+
+/// Drop the last `n` lines of a file (a Qualisys export cut short: fewer rows than NO_OF_FRAMES).
+fn cut_short(path: &Path, n: usize) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(text.starts_with("NO_OF_FRAMES") && lines.len() > n + 20);
+    std::fs::write(path, lines[..lines.len() - n].join("\n") + "\n").unwrap();
+}
+
+/// A trial's QTM file and the static mocap trial cut short: `validate` and `analyze` read them with a
+/// warning naming the file in the summary, the `#` headers and stats.txt; with `--strict` both refuse,
+/// naming the file, and write nothing.
+#[test]
+fn strict_refuses_mocap_files_cut_short_in_validate_and_analyze() {
+    let tmp = tempfile::tempdir().unwrap();
+    let c = simulate_one(tmp.path(), 6);
+    let s = &c.sessions[0];
+    let trial = s.trials.iter().find(|t| t.name == "NW").unwrap().mocap.clone().unwrap();
+    let static_tsv = s.calibration.static_mocap.clone().unwrap();
+    cut_short(&trial, 150);
+    cut_short(&static_tsv, 100);
+    let name = |p: &Path| p.file_name().unwrap().to_string_lossy().into_owned();
+    let (trial_name, static_name) = (name(&trial), name(&static_tsv));
+    let dir = tmp.path().to_str().unwrap();
+
+    // validate: read with a warning.
+    let out = tmp.path().join("v");
+    let o = run(&["validate", dir, "--calibration", "optical", "--out-dir", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    for f in [&trial_name, &static_name] {
+        assert!(
+            stderr.lines().any(|l| l.starts_with("warning:") && l.contains(&format!("{f}: truncated"))),
+            "{f}: {stderr}"
+        );
+    }
+    for f in ["steps.csv", "summary.csv", "sync.csv", "stats.txt"] {
+        let text = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(text.contains(&format!("{trial_name}: truncated")), "{f} does not say {trial_name} is cut short");
+        assert!(text.contains(&format!("{static_name}: truncated")), "{f} does not say {static_name} is cut short");
+    }
+    // The trial itself is still validated from the rows present.
+    let sync = std::fs::read_to_string(out.join("sync.csv")).unwrap();
+    assert!(sync.lines().any(|l| l.contains(",NW,") && !l.contains("not verified")), "{sync}");
+
+    // validate --strict: refused, naming the file.
+    let out_s = tmp.path().join("vs");
+    let o = run(&["validate", dir, "--calibration", "optical", "--strict", "--out-dir", out_s.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "--strict accepted a file cut short");
+    assert!(stderr.contains("strict") && (stderr.contains(&static_name) || stderr.contains(&trial_name)), "{stderr}");
+    assert!(!out_s.join("steps.csv").exists(), "--strict wrote results");
+
+    // analyze (the static mocap trial gives the optical calibration): a warning, then --strict refuses.
+    let csv = tmp.path().join("a.csv");
+    let o = run(&["analyze", dir, "--calibration", "optical", "--out", csv.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains(&format!("{static_name}: truncated")), "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(header(&text)
+        .iter()
+        .any(|l| l.starts_with("# warning:") && l.contains(&format!("{static_name}: truncated"))));
+    let csv_s = tmp.path().join("as.csv");
+    let o = run(&["analyze", dir, "--calibration", "optical", "--strict", "--out", csv_s.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && stderr.contains(&static_name) && stderr.contains("strict"), "{stderr}");
+    assert!(!csv_s.exists());
+}

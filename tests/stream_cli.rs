@@ -169,3 +169,73 @@ fn bad_input_is_named() {
     let h = fpalab(&["stream", "--help"]);
     assert!(h.status.success() && String::from_utf8_lossy(&h.stdout).contains("--realtime"));
 }
+
+/// The feedback simulation: every `feedback` event follows its stride's `fpa` event; recomputed here from
+/// the FPA events (mean of up to 3 straight strides, gated when this or the previous stride turns by more
+/// than 20° or both together do) it gives the same cues; the summary counts them, and against the optical
+/// FPA of the 10-minute trial some feedback is judged.
+#[test]
+fn feedback_simulation() {
+    let o = fpalab(&["stream", "sample_sessions/P01", "--trial", "10MIN", "--feedback", "10:20", "--jsonl"]);
+    let all: Vec<Value> = events(&o, "fpa").into_iter().chain(events(&o, "feedback")).collect();
+    let fpas: Vec<&Value> = all.iter().filter(|v| v["event"] == "fpa").collect();
+    let fbs: Vec<&Value> = all.iter().filter(|v| v["event"] == "feedback").collect();
+    assert_eq!(fpas.len(), fbs.len());
+    let (mut window, mut yaws): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    let (mut given, mut fired, mut gated) = (0u64, 0u64, 0u64);
+    for (f, d) in fpas.iter().zip(&fbs) {
+        assert_eq!(f["stride"], d["stride"]);
+        assert_eq!(f["known_at_s"], d["t_s"], "feedback when the FPA is known");
+        let yaw = f["yaw_change_deg"].as_f64().unwrap();
+        yaws.push(yaw);
+        let last2 = &yaws[yaws.len().saturating_sub(2)..];
+        let g = last2.iter().any(|y| y.abs() > 20.0) || last2.iter().sum::<f64>().abs() > 20.0;
+        assert_eq!(d["gated"].as_bool().unwrap(), g, "stride {}", f["stride"]);
+        if g {
+            window.clear();
+            gated += 1;
+            assert!(d["cue"].is_null());
+            continue;
+        }
+        let Some(v) = f["fpa_traj_deg"].as_f64() else {
+            assert!(d["cue"].is_null());
+            continue;
+        };
+        window.push(v);
+        if window.len() > 3 {
+            window.remove(0);
+        }
+        let m = window.iter().sum::<f64>() / window.len() as f64;
+        let cue = if m < 10.0 {
+            "toe-out-more"
+        } else if m > 20.0 {
+            "toe-in-more"
+        } else {
+            "in-band"
+        };
+        assert_eq!(d["cue"], cue, "stride {}", f["stride"]);
+        assert!((d["value_deg"].as_f64().unwrap() - m).abs() < 1e-9);
+        given += 1;
+        fired += (cue != "in-band") as u64;
+    }
+    let s = events(&o, "feedback-summary");
+    assert_eq!(s.len(), 1);
+    let s = &s[0];
+    assert_eq!(
+        (s["given"].as_u64(), s["fired"].as_u64(), s["gated"].as_u64()),
+        (Some(given), Some(fired), Some(gated))
+    );
+    assert!(given > 50 && gated > 50, "{given} given, {gated} gated");
+    let (compared, wrong, missed) =
+        (s["compared"].as_u64().unwrap(), s["wrong"].as_u64().unwrap(), s["missed"].as_u64().unwrap());
+    assert!(s["optical"].as_bool().unwrap() && compared > 30, "{s}");
+    assert!(wrong <= fired && wrong + missed < compared, "{s}");
+    let text =
+        fpalab(&["stream", "sample_sessions/P01", "--trial", "NW", "--feedback", "10:20", "--feedback-rule", "last"]);
+    let t = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        t.contains("feedback (band 10–20°, last stride, trajectory)") && t.contains("against the optical FPA"),
+        "{t}"
+    );
+    assert_eq!(fpalab(&["stream", "sample_sessions/P01", "--feedback", "20:10"]).status.code(), Some(2));
+}

@@ -6,6 +6,7 @@ use crate::calibration::SensorToFoot;
 use crate::export::stride_table::StrideRow;
 use crate::model::{Condition, Side};
 use crate::params::{CalibrationMode, Params};
+use crate::stream::feedback::{self, Feedback, FeedbackConfig, FeedbackDecision, FeedbackRule};
 use crate::stream::lines::LineReader;
 use crate::stream::replay;
 use crate::stream::{LatencySummary, StreamConfig, StreamEstimator, StreamEvent, StreamSample};
@@ -64,10 +65,43 @@ pub struct Args {
     /// Standard input: the session whose calibration trials give the calibration (fixture or optical).
     #[arg(long)]
     pub session: Option<PathBuf>,
+    /// Feedback simulation: the target FPA band `LOW:HIGH`, degrees toe-out positive (e.g. `10:20`). Each
+    /// stride's cue is printed when its FPA is known; with a session's motion capture, how often it would
+    /// have been wrong against the optical FPA.
+    #[arg(long, value_name = "LOW:HIGH", value_parser = parse_band)]
+    pub feedback: Option<[f64; 2]>,
+    /// Feedback rule: `last` (the last stride's FPA) or `mean:N` (the mean of the last N strides).
+    #[arg(long, default_value = "mean:3", value_parser = |s: &str| s.parse::<FeedbackRule>())]
+    pub feedback_rule: FeedbackRule,
+    /// Feedback FPA method: traj or pdp.
+    #[arg(long, default_value = "traj", value_parser = parse_fb_method, action = clap::ArgAction::Set)]
+    pub feedback_method: bool,
+}
+
+fn parse_band(s: &str) -> Result<[f64; 2], String> {
+    let (a, b) = s.split_once(':').ok_or_else(|| format!("band must be LOW:HIGH in degrees, got `{s}`"))?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| format!("`{a}` is not a number"))?,
+        b.trim().parse().map_err(|_| format!("`{b}` is not a number"))?,
+    );
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        return Err(format!("band {a}:{b}: LOW must be below HIGH"));
+    }
+    Ok([a, b])
+}
+
+fn parse_fb_method(s: &str) -> Result<bool, String> {
+    match s.to_ascii_lowercase().as_str() {
+        "traj" | "trajectory" => Ok(true),
+        "pdp" => Ok(false),
+        o => Err(format!("feedback method must be traj or pdp, got `{o}`")),
+    }
 }
 
 /// One stream to run: who it is and what the estimator gets.
 struct Job {
+    /// Optical FPA of the validated straight strides, by stride start time (s): the feedback's reference.
+    optical: Option<Vec<(f64, f64)>>,
     participant: String,
     trial: String,
     condition: Condition,
@@ -83,7 +117,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if args.path.as_os_str() == "-" {
         return run_stdin(args, &mut params);
     }
-    let jobs = jobs(args, &params)?;
+    let mut jobs = jobs(args, &params)?;
+    if args.feedback.is_some() {
+        optical_references(args, &params, &mut jobs)?;
+    }
     let mut stdout = std::io::stdout().lock();
     let mut all = Totals::default();
     for job in &jobs {
@@ -114,6 +151,7 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
                     let inputs = analysis::trial_inputs(&s, t, &data, params)
                         .with_context(|| format!("{} trial {}", s.participant, t.name))?;
                     out.push(Job {
+                        optical: None,
                         participant: s.participant.clone(),
                         trial: t.name.clone(),
                         condition: t.condition,
@@ -144,6 +182,7 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
             let mut inputs = analysis::recording_inputs(&f, rec, side, params)?;
             inputs.warnings.extend(analysis::default_sensor_position_warning(params));
             out.push(Job {
+                optical: None,
                 participant: String::new(),
                 trial: f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
                 condition: Condition::Natural,
@@ -153,6 +192,38 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
         }
     }
     Ok(out)
+}
+
+/// The optical FPA of every straight stride of each job's trial, from `fpalab validate`'s matching (the
+/// batch strides, which the stream's equal), for the feedback's reference.
+fn optical_references(args: &Args, params: &Params, jobs: &mut [Job]) -> anyhow::Result<()> {
+    use super::analyze::{resolve, Target};
+    let Target::Sessions(sessions) = resolve(&args.path)? else {
+        return Ok(());
+    };
+    for s0 in &sessions {
+        let mut s = s0.clone();
+        if let Some(side) = args.side {
+            s.side = side;
+        }
+        if !s.trials.iter().any(|t| t.mocap.is_some()) {
+            continue;
+        }
+        let mine: Vec<usize> = (0..jobs.len()).filter(|&k| jobs[k].participant == s.participant).collect();
+        let Some(&first) = mine.first() else { continue };
+        let mode = jobs[first].inputs.sensor_to_foot.mode;
+        let v = crate::validate::validate_session(&s, &[mode], params)?;
+        for &k in &mine {
+            let rows: Vec<(f64, f64)> = v
+                .steps
+                .iter()
+                .filter(|r| r.trial == jobs[k].trial && r.calibration == mode.as_str() && r.is_straight())
+                .filter_map(|r| r.fpa_optical_deg.map(|o| (r.t_start_s, o)))
+                .collect();
+            jobs[k].optical = Some(rows);
+        }
+    }
+    Ok(())
 }
 
 /// What every stream reported, for `--report`.
@@ -177,6 +248,8 @@ struct Printer<'a> {
     calibration: &'static str,
     /// PDP time per stride (from the FPA event), for the final row.
     pdp_t: std::collections::HashMap<usize, (Option<f64>, f64)>,
+    feedback: Option<Feedback>,
+    decisions: Vec<(FeedbackDecision, f64)>,
 }
 
 impl Printer<'_> {
@@ -192,6 +265,10 @@ impl Printer<'_> {
                     tot.pdp_s.push(f.known_at_s - t);
                 }
                 self.pdp_t.insert(f.stride, (f.pdp_t_s, f.known_at_s));
+                let decision = self.feedback.as_mut().map(|fb| fb.on_fpa(f));
+                if let Some(d) = decision {
+                    self.decisions.push((d, f.t_start_s));
+                }
                 if self.args.jsonl {
                     let v = serde_json::json!({
                         "event": "fpa",
@@ -205,10 +282,23 @@ impl Printer<'_> {
                         "stride_length_m": f.stride_length_m,
                         "pdp_t_s": f.pdp_t_s,
                         "pdp_sample": f.pdp_sample,
+                        "yaw_change_deg": f.yaw_change_deg,
                         "known_at_s": f.known_at_s,
                         "latency_ms": latency_ms,
                     });
                     writeln!(w, "{v}")?;
+                    if let Some(d) = decision {
+                        let v = serde_json::json!({
+                            "event": "feedback",
+                            "trial": self.meta.trial,
+                            "stride": d.stride,
+                            "t_s": d.t_s,
+                            "value_deg": d.value_deg,
+                            "cue": d.cue.map(|c| c.as_str()),
+                            "gated": d.gated,
+                        });
+                        writeln!(w, "{v}")?;
+                    }
                 } else {
                     let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
                     writeln!(
@@ -222,6 +312,17 @@ impl Printer<'_> {
                         f.stride_length_m,
                         latency_ms
                     )?;
+                    if let Some(d) = decision {
+                        match (d.gated, d.cue, d.value_deg) {
+                            (true, _, _) => {
+                                writeln!(w, "{:>6} feedback: none (the walking direction changes)", d.stride)?
+                            }
+                            (false, Some(c), Some(v)) => {
+                                writeln!(w, "{:>6} feedback: {} ({v:.1}°)", d.stride, c.as_str())?
+                            }
+                            _ => writeln!(w, "{:>6} feedback: none (no FPA)", d.stride)?,
+                        }
+                    }
                 }
             }
             StreamEvent::Stride { stride, known_at_s, .. } => {
@@ -320,6 +421,8 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         side: t.side,
         calibration: t.sensor_to_foot.mode.as_str(),
         pdp_t: Default::default(),
+        feedback: feedback_of(args),
+        decisions: Vec::new(),
     };
     let missing = replay::missing_before(sig);
     let mut ev = Vec::with_capacity(16);
@@ -374,9 +477,78 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
     if !args.jsonl {
         writeln!(w, "{who}: {} strides streamed, {} lost", e.strides.len(), est.lost_strides())?;
     }
+    if let Some(fb) = &printer.feedback {
+        feedback_summary(w, args, &who, fb.config(), &printer.decisions, job.optical.as_deref())?;
+    }
     tot.samples += n;
     tot.rate_hz = sig.rate_hz;
     tot.variance_delay = est.variance_delay_samples();
+    Ok(())
+}
+
+fn feedback_of(args: &Args) -> Option<Feedback> {
+    args.feedback.map(|band_deg| {
+        Feedback::new(FeedbackConfig {
+            band_deg,
+            rule: args.feedback_rule,
+            trajectory: args.feedback_method,
+            ..FeedbackConfig::default()
+        })
+    })
+}
+
+/// How often the feedback fired, and against the optical FPA (when the trial has one) how often it was
+/// wrong or missed.
+fn feedback_summary(
+    w: &mut impl Write,
+    args: &Args,
+    who: &str,
+    cfg: &FeedbackConfig,
+    decisions: &[(FeedbackDecision, f64)],
+    optical: Option<&[(f64, f64)]>,
+) -> anyhow::Result<()> {
+    let starts: std::collections::HashMap<usize, f64> = decisions.iter().map(|(d, t)| (d.stride, *t)).collect();
+    let only: Vec<FeedbackDecision> = decisions.iter().map(|(d, _)| *d).collect();
+    let opt = |k: usize| -> Option<f64> {
+        let t = *starts.get(&k)?;
+        optical?.iter().find(|(ts, _)| (*ts - t).abs() < 1e-9).map(|(_, o)| *o)
+    };
+    let s = feedback::evaluate(&only, cfg.band_deg, opt);
+    if args.jsonl {
+        let mut v = serde_json::to_value(s)?;
+        if let Some(o) = v.as_object_mut() {
+            o.insert("event".into(), "feedback-summary".into());
+            o.insert("trial".into(), who.into());
+            o.insert("optical".into(), optical.is_some().into());
+        }
+        writeln!(w, "{v}")?;
+        return Ok(());
+    }
+    writeln!(
+        w,
+        "{who}: feedback (band {}–{}°, {}, {}): given after {} of {} strides ({} gated: the walking direction \
+         changed), fired {} times, median {:.0} ms after the stride's end",
+        cfg.band_deg[0],
+        cfg.band_deg[1],
+        cfg.rule.describe(),
+        if cfg.trajectory { "trajectory" } else { "PDP" },
+        s.given,
+        s.strides,
+        s.gated,
+        s.fired,
+        1000.0 * s.median_delay_s
+    )?;
+    match optical {
+        Some(_) => writeln!(
+            w,
+            "{who}: against the optical FPA ({} of the given with a reference): {} wrong ({:.0} % of the fired), {} missed",
+            s.compared,
+            s.wrong,
+            if s.fired > 0 { 100.0 * s.wrong as f64 / s.fired as f64 } else { 0.0 },
+            s.missed
+        )?,
+        None => writeln!(w, "{who}: no optical FPA to judge the feedback against (a session with motion capture has one)")?,
+    }
     Ok(())
 }
 
@@ -474,6 +646,8 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         side,
         calibration: cal.mode.as_str(),
         pdp_t: Default::default(),
+        feedback: feedback_of(args),
+        decisions: Vec::new(),
     };
     header(&mut stdout, args, "stdin", &cal, &[])?;
     let mut ev = Vec::with_capacity(16);
@@ -542,6 +716,9 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
     }
     if !args.jsonl {
         writeln!(stdout, "stdin: {} strides streamed, {} lost", est_all.strides.len(), e.lost_strides())?;
+    }
+    if let Some(fb) = &printer.feedback {
+        feedback_summary(&mut stdout, args, "stdin", fb.config(), &printer.decisions, None)?;
     }
     if args.report {
         report(&mut stdout, &tot, args.jsonl)?;

@@ -52,6 +52,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use std::collections::VecDeque;
 
+pub mod feedback;
 pub mod lines;
 pub mod replay;
 

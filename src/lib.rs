@@ -47,6 +47,8 @@ pub mod workbench;
 pub mod cli;
 #[cfg(feature = "gui")]
 pub mod gui;
+#[cfg(feature = "tui")]
+pub mod tui;
 
 pub use error::{Error, Result};
 pub use params::Params;

@@ -49,6 +49,8 @@ pub enum Command {
     Review(review::Args),
     /// Open the workbench on a session, a cohort or a single IMU file.
     Gui(GuiArgs),
+    /// Open the workbench in the terminal (over SSH, no window needed); `?` lists every key.
+    Tui(GuiArgs),
 }
 
 /// Arguments of `fpalab gui`.
@@ -66,7 +68,7 @@ pub fn default_sample_path() -> std::path::PathBuf {
 /// Parse the command line and run; returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
-    if cli.command.as_ref().is_some_and(|c| !matches!(c, Command::Gui(_))) {
+    if cli.command.as_ref().is_some_and(|c| !matches!(c, Command::Gui(_) | Command::Tui(_))) {
         reset_sigpipe();
     }
     let result = match cli.command {
@@ -80,6 +82,7 @@ pub fn main() -> i32 {
         Some(Command::Figure(a)) => figure::run(&a),
         Some(Command::Review(a)) => review::run(&a),
         Some(Command::Gui(a)) => run_gui(a.path),
+        Some(Command::Tui(a)) => run_tui(a.path),
         None => run_gui(None),
     };
     match result {
@@ -115,6 +118,16 @@ fn reset_sigpipe() {
 #[cfg(feature = "gui")]
 fn run_gui(path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
     crate::gui::run(path.unwrap_or_else(default_sample_path))
+}
+
+#[cfg(feature = "tui")]
+fn run_tui(path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
+    crate::tui::run(path.unwrap_or_else(default_sample_path))
+}
+
+#[cfg(not(feature = "tui"))]
+fn run_tui(_path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
+    anyhow::bail!("this fpalab was built without the `tui` feature; run a subcommand (see `fpalab --help`)")
 }
 
 #[cfg(not(feature = "gui"))]

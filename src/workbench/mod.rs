@@ -15,6 +15,7 @@ pub mod demo;
 pub mod derived;
 pub mod figure;
 pub mod load;
+pub mod param_edit;
 pub mod param_spec;
 pub mod state;
 

@@ -42,7 +42,7 @@ impl Tui {
 /// Draw the whole screen.
 pub fn draw(t: &mut Tui, f: &mut Frame) {
     let area = f.area();
-    let summary_h = summary_height(t).min(area.height / 4).max(2);
+    let summary_h = summary_height(t).min(area.height / 6).max(2);
     let [header, body, summary, msg, footer] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Min(6),
@@ -91,7 +91,7 @@ fn draw_header(t: &Tui, f: &mut Frame, a: Rect) {
         .as_ref()
         .and_then(|p| p.file_name())
         .map_or("default parameters".to_string(), |n| n.to_string_lossy().into_owned());
-    let dirty = if state::is_dirty(s) { " * unsaved" } else { "" };
+    let dirty = if state::is_dirty(s) { " *unsaved" } else { "" };
     let busy = if t.core.job.is_some() {
         " · loading…"
     } else if t.core.stats.is_stale(s) {
@@ -100,9 +100,9 @@ fn draw_header(t: &Tui, f: &mut Frame, a: Rect) {
         ""
     };
     let text = format!(
-        " fpalab · {what} · {file} {}{dirty} · {} strides · estimator {:.1} ms{busy}",
-        s.params.hash_hex().chars().take(8).collect::<String>(),
+        " fpalab{dirty} · {} strides{busy} · {what} · {file} {} · estimator {:.1} ms",
         state::stride_count(s),
+        s.params.hash_hex().chars().take(8).collect::<String>(),
         s.results.compute_ms
     );
     f.render_widget(Paragraph::new(text).style(Style::default().add_modifier(Modifier::REVERSED)), a);

@@ -45,7 +45,9 @@ fn bench(c: &mut Criterion) {
             });
             // The frame alone, without the parameter change.
             g.bench_function(format!("{w}x{h}_{}_frame_only", chart.label()), |b| {
-                b.iter(|| term.draw(|f| draw::draw(&mut t, f)).unwrap())
+                b.iter(|| {
+                    term.draw(|f| draw::draw(&mut t, f)).unwrap();
+                })
             });
         }
     }

@@ -6,8 +6,8 @@
 
 mod sessioncommon;
 
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use fpalab::tui::app::{param_rows, Column, Focus, KEYS};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind};
+use fpalab::tui::app::{self, param_rows, ChartKind, Column, Focus, Input, KEYS};
 use fpalab::tui::{draw, Tui};
 use fpalab::workbench::state;
 use fpalab::workbench::{load, Core};
@@ -191,4 +191,351 @@ fn scales_up_and_every_chart_draws() {
             assert!(s.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)), "{w}x{h} {:?}:\n{s}", t.chart);
         }
     }
+}
+
+fn key(t: &mut Tui, term: &mut Terminal<TestBackend>, code: KeyCode, m: KeyModifiers) -> String {
+    t.key(KeyEvent::new(code, m));
+    term.draw(|f| draw::draw(t, f)).unwrap();
+    screen(term)
+}
+
+/// Replace the text of the open input field with `text` and press Enter.
+fn retype(t: &mut Tui, term: &mut Terminal<TestBackend>, text: &str) -> String {
+    let n = match &t.input {
+        Some(Input::Param { text, .. } | Input::Note { text, .. } | Input::Path { text, .. }) => text.chars().count(),
+        None => panic!("no input field open"),
+    };
+    for _ in 0..n {
+        t.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
+    }
+    typed(t, term, text)
+}
+
+fn focus_on(t: &mut Tui, term: &mut Terminal<TestBackend>, f: Focus) {
+    for _ in 0..4 {
+        if t.focus == f {
+            return;
+        }
+        key(t, term, KeyCode::Tab, KeyModifiers::NONE);
+    }
+    assert_eq!(t.focus, f);
+}
+
+fn click(t: &mut Tui, term: &mut Terminal<TestBackend>, kind: MouseEventKind, x: u16, y: u16) -> String {
+    t.mouse(MouseEvent { kind, column: x, row: y, modifiers: KeyModifiers::NONE });
+    term.draw(|f| draw::draw(t, f)).unwrap();
+    screen(term)
+}
+
+/// Every binding the help lists, pressed once on a two-participant cohort at 80×24, with what it should
+/// have done checked on the state and on the drawn screen. The list of covered keys must equal the
+/// help's, so a new binding without a test here fails.
+#[test]
+fn every_key_binding_in_the_help_does_what_it_says() {
+    let covered = [
+        "q / Ctrl+C",
+        "?",
+        "Tab / Shift+Tab",
+        "↑ ↓ / k j",
+        "Enter",
+        "← → / h l",
+        "n / p",
+        "1 … 8",
+        "w",
+        "c",
+        "+ / -",
+        "x",
+        "R",
+        "d / D",
+        "P",
+        "a / u / r",
+        "s / S",
+        "L",
+        "e / E",
+        "o",
+        "m",
+        "mouse",
+    ];
+    let help: Vec<&str> = KEYS.iter().map(|(k, _)| *k).collect();
+    assert_eq!(help, covered, "every key of the help has a check below");
+
+    let tmp = tempfile::tempdir().unwrap();
+    let cohort = tmp.path().join("cohort");
+    for p in ["P02", "P03"] {
+        sessioncommon::session_copy(&cohort, p);
+    }
+    let mut t = Tui::new(Core::default());
+    t.no_color = true;
+    t.export_dir = tmp.path().to_path_buf();
+    t.core.open(load::Request::Path(cohort.clone()));
+    t.core.wait_for_background();
+    let mut term = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    term.draw(|f| draw::draw(&mut t, f)).unwrap();
+    let none = KeyModifiers::NONE;
+
+    // q / Ctrl+C quit (the flag the event loop ends on).
+    key(&mut t, &mut term, KeyCode::Char('c'), KeyModifiers::CONTROL);
+    assert!(t.quit, "Ctrl+C quits");
+    t.quit = false;
+
+    // Tab / Shift+Tab: strides → parameters → chart → trials → strides, and back.
+    assert_eq!(t.focus, Focus::Strides);
+    let mut seen = Vec::new();
+    for _ in 0..4 {
+        key(&mut t, &mut term, KeyCode::Tab, none);
+        seen.push(t.focus);
+    }
+    assert_eq!(seen, [Focus::Params, Focus::Chart, Focus::Trials, Focus::Strides]);
+    key(&mut t, &mut term, KeyCode::BackTab, KeyModifiers::SHIFT);
+    assert_eq!(t.focus, Focus::Trials);
+
+    // ↑ ↓ / k j in the trial list; Enter opens the trial.
+    let names: Vec<String> =
+        app::trials(&t.core.state).iter().map(|(s, tr)| format!("{} {}", s.participant, tr.name)).collect();
+    key(&mut t, &mut term, KeyCode::Down, none);
+    key(&mut t, &mut term, KeyCode::Char('j'), none);
+    key(&mut t, &mut term, KeyCode::Char('k'), none);
+    assert_eq!(t.trial_sel, 1);
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    t.core.wait_for_background();
+    let open = |t: &Tui| t.core.state.dataset.as_ref().map(|d| format!("{} {}", d.participant, d.trial));
+    assert_eq!(open(&t).as_deref(), Some(names[1].as_str()), "Enter opened the second trial");
+    let s = key(&mut t, &mut term, KeyCode::Up, none);
+    assert!(s.contains(&format!("▶{}", names[1])), "the open trial is marked:\n{s}");
+
+    // Strides: ↓ selects, End / Home / PgDn jump, n / p step.
+    key(&mut t, &mut term, KeyCode::Tab, none);
+    assert_eq!(t.focus, Focus::Strides);
+    let n = state::stride_count(&t.core.state);
+    assert!(n > 12, "{n}");
+    key(&mut t, &mut term, KeyCode::Down, none);
+    assert_eq!(t.core.state.selected, Some(0));
+    key(&mut t, &mut term, KeyCode::End, none);
+    assert_eq!(t.core.state.selected, Some(n - 1));
+    key(&mut t, &mut term, KeyCode::Home, none);
+    assert_eq!(t.core.state.selected, Some(0));
+    key(&mut t, &mut term, KeyCode::PageDown, none);
+    assert_eq!(t.core.state.selected, Some(10));
+    key(&mut t, &mut term, KeyCode::PageUp, none);
+    key(&mut t, &mut term, KeyCode::Char('n'), none);
+    key(&mut t, &mut term, KeyCode::Char('n'), none);
+    key(&mut t, &mut term, KeyCode::Char('p'), none);
+    assert_eq!(t.core.state.selected, Some(1));
+
+    // 1 … 8 sort by a column, the same key again reverses.
+    for (i, c) in Column::ALL.iter().enumerate() {
+        key(&mut t, &mut term, KeyCode::Char((b'1' + i as u8) as char), none);
+        assert_eq!((t.sort, t.sort_desc), (*c, *c == Column::Stride), "key {}", i + 1);
+    }
+    let s = key(&mut t, &mut term, KeyCode::Char('2'), none);
+    let s = if t.sort_desc { s } else { key(&mut t, &mut term, KeyCode::Char('2'), none) };
+    assert!(t.sort == Column::Start && t.sort_desc && s.contains("sort start s↓"), "{s}");
+    let starts: Vec<f64> = {
+        let e = t.core.state.results.estimate.clone().unwrap();
+        t.order().iter().map(|&k| e.strides[k].t_start_s).collect()
+    };
+    assert!(starts.windows(2).all(|w| w[0] >= w[1]), "descending start times");
+    key(&mut t, &mut term, KeyCode::Char('1'), none);
+    assert!(t.sort == Column::Stride && !t.sort_desc);
+
+    // c: every chart in turn, each drawn (its own title line in the chart pane).
+    let mut charts = Vec::new();
+    for _ in 0..4 {
+        let s = key(&mut t, &mut term, KeyCode::Char('c'), none);
+        charts.push(t.chart);
+        let expect = match t.chart {
+            ChartKind::Fpa => "traj",
+            ChartKind::Signals => "s of ",
+            ChartKind::Drift => "RMSE per",
+            ChartKind::Stride => "foot-flat free acceleration",
+        };
+        assert!(s.contains(expect), "{:?} lacks `{expect}`:\n{s}", t.chart);
+    }
+    assert_eq!(charts, [ChartKind::Signals, ChartKind::Drift, ChartKind::Stride, ChartKind::Fpa]);
+
+    // ← → / h l scroll the signals window; + / - zoom it.
+    while t.chart != ChartKind::Signals {
+        key(&mut t, &mut term, KeyCode::Char('c'), none);
+    }
+    focus_on(&mut t, &mut term, Focus::Chart);
+    t.window_start_s = 0.0;
+    let w0 = t.window_s;
+    key(&mut t, &mut term, KeyCode::Right, none);
+    key(&mut t, &mut term, KeyCode::Char('l'), none);
+    assert_eq!(t.window_start_s, w0);
+    key(&mut t, &mut term, KeyCode::Char('h'), none);
+    key(&mut t, &mut term, KeyCode::Left, none);
+    assert_eq!(t.window_start_s, 0.0);
+    key(&mut t, &mut term, KeyCode::Char('+'), none);
+    assert_eq!(t.window_s, w0 / 2.0);
+    let s = key(&mut t, &mut term, KeyCode::Char('-'), none);
+    assert_eq!(t.window_s, w0);
+    assert!(s.contains(&format!("0.0–{w0:.1} s of")), "{s}");
+
+    // Parameters: ← → cycle a choice; Enter on a number edits, Esc cancels; d / D reset.
+    focus_on(&mut t, &mut term, Focus::Params);
+    let row_of = |key: &str| app::param_rows().iter().position(|r| r.is_some_and(|s| s.key == key)).unwrap();
+    let goto = |t: &mut Tui, term: &mut Terminal<TestBackend>, row: usize| {
+        key(t, term, KeyCode::Home, KeyModifiers::NONE);
+        for _ in 0..row {
+            key(t, term, KeyCode::Down, KeyModifiers::NONE);
+        }
+        assert_eq!(t.param_sel, row);
+    };
+    goto(&mut t, &mut term, row_of("method"));
+    let m0 = t.core.state.params.method;
+    key(&mut t, &mut term, KeyCode::Right, none);
+    assert_ne!(t.core.state.params.method, m0);
+    key(&mut t, &mut term, KeyCode::Char('h'), none);
+    assert_eq!(t.core.state.params.method, m0);
+    goto(&mut t, &mut term, row_of("stance.gyr_norm_max_dps"));
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    let s = key(&mut t, &mut term, KeyCode::Char('7'), none);
+    assert!(s.contains("stance.gyr_norm_max_dps ="), "{s}");
+    key(&mut t, &mut term, KeyCode::Esc, none);
+    assert!(t.input.is_none() && !t.quit, "Esc cancels the edit, does not quit");
+    assert_eq!(t.core.state.params, fpalab::Params::default());
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    let s = retype(&mut t, &mut term, "-5");
+    assert!(s.contains("!|ω| max"), "an invalid value is marked `!` in the list:\n{s}");
+    let w = t.core.warnings();
+    assert!(w.iter().any(|x| x.starts_with("invalid parameters: parameter `stance.gyr_norm_max_dps`")), "{w:?}");
+    key(&mut t, &mut term, KeyCode::Char('d'), none);
+    assert_eq!(t.core.state.params, fpalab::Params::default(), "d resets the selected parameter");
+    key(&mut t, &mut term, KeyCode::Right, none); // not a choice: nothing
+    goto(&mut t, &mut term, row_of("method"));
+    key(&mut t, &mut term, KeyCode::Char('l'), none);
+    goto(&mut t, &mut term, row_of("heading_reset"));
+    key(&mut t, &mut term, KeyCode::Enter, none); // a flag: Enter toggles
+    assert!(!t.core.state.params.heading_reset);
+    key(&mut t, &mut term, KeyCode::Char('D'), none);
+    assert_eq!(t.core.state.params, fpalab::Params::default(), "D resets every parameter");
+    t.core.wait_for_background();
+
+    // P: the preset menu; ↓ Enter applies tan2021 (calibration kept), the header names it.
+    let cal = t.core.state.params.calibration;
+    let s = key(&mut t, &mut term, KeyCode::Char('P'), none);
+    assert!(s.contains("parameter set") && s.contains("tan2021") && s.contains("fpalab"), "{s}");
+    key(&mut t, &mut term, KeyCode::Down, none);
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    t.core.wait_for_background();
+    let s = key(&mut t, &mut term, KeyCode::Char('c'), KeyModifiers::NONE); // (redraws; c cycles the chart)
+    assert_eq!(t.core.state.params.preset_name(), Some("tan2021"));
+    assert_eq!(t.core.state.params.calibration, cal);
+    assert_eq!(t.core.state.params.pdp.hanning_span_s, 0.29);
+    assert!(s.lines().next().unwrap().contains("preset tan2021"), "{s}");
+    key(&mut t, &mut term, KeyCode::Char('P'), none);
+    key(&mut t, &mut term, KeyCode::Char('k'), none);
+    key(&mut t, &mut term, KeyCode::Esc, none);
+    assert_eq!(t.preset_menu, None);
+    assert_eq!(t.core.state.params.preset_name(), Some("tan2021"), "Esc leaves the set as it was");
+    key(&mut t, &mut term, KeyCode::Char('D'), none);
+
+    // a / u / r: pin A, change B, see both; restore A; unpin.
+    let n_a = state::stride_count(&t.core.state);
+    key(&mut t, &mut term, KeyCode::Char('a'), none);
+    assert!(t.core.state.pinned.is_some());
+    goto(&mut t, &mut term, row_of("stance.min_duration_s"));
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    let s = retype(&mut t, &mut term, "0.6");
+    let n_b = state::stride_count(&t.core.state);
+    assert!(n_b < n_a, "{n_b} vs {n_a}");
+    assert!(s.contains(&format!("A (pinned) {n_a} · B (current) {n_b} strides · stance.min_duration_s")), "{s}");
+    key(&mut t, &mut term, KeyCode::Char('r'), none);
+    assert_eq!(state::stride_count(&t.core.state), n_a, "r restores A");
+    let s = key(&mut t, &mut term, KeyCode::Char('u'), none);
+    assert!(t.core.state.pinned.is_none() && !s.contains("A (pinned)"));
+
+    // S saves under a name, s saves again (asking before it overwrites), L loads.
+    let ptoml = tmp.path().join("mine.toml");
+    key(&mut t, &mut term, KeyCode::Char('S'), none);
+    let s = retype(&mut t, &mut term, ptoml.to_str().unwrap());
+    assert!(ptoml.exists() && s.lines().next().unwrap().contains("mine.toml"), "{s}");
+    goto(&mut t, &mut term, row_of("stance.gyr_norm_max_dps"));
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    let s = retype(&mut t, &mut term, "44");
+    assert!(s.contains("unsaved"), "{s}");
+    let s = key(&mut t, &mut term, KeyCode::Char('s'), none);
+    assert!(s.contains("Overwrite them?") && s.contains("mine.toml"), "{s}");
+    let s = key(&mut t, &mut term, KeyCode::Char('y'), none);
+    assert!(!s.contains("unsaved"), "{s}");
+    assert_eq!(fpalab::Params::load(&ptoml).unwrap().stance.gyr_norm_max_dps, 44.0);
+    key(&mut t, &mut term, KeyCode::Char('D'), none);
+    key(&mut t, &mut term, KeyCode::Char('L'), none);
+    retype(&mut t, &mut term, ptoml.to_str().unwrap());
+    assert_eq!(t.core.state.params.stance.gyr_norm_max_dps, 44.0, "L loaded the file");
+    key(&mut t, &mut term, KeyCode::Char('D'), none);
+    t.core.wait_for_background();
+
+    // x excludes the selected stride with a note, x again takes it back; R reads review.toml again.
+    focus_on(&mut t, &mut term, Focus::Strides);
+    key(&mut t, &mut term, KeyCode::Home, none);
+    let k = t.core.state.selected.unwrap();
+    key(&mut t, &mut term, KeyCode::Char('x'), none);
+    typed(&mut t, &mut term, "sock slipped");
+    let review_path = state::review_path(t.core.state.dataset.as_ref().unwrap());
+    let with_note = std::fs::read_to_string(&review_path).unwrap();
+    assert!(with_note.contains("sock slipped"));
+    assert!(state::review_reasons(&t.core.state)[k].is_some());
+    key(&mut t, &mut term, KeyCode::Char('x'), none);
+    assert!(state::review_reasons(&t.core.state)[k].is_none(), "x un-excludes");
+    assert!(!std::fs::read_to_string(&review_path).unwrap_or_default().contains("sock slipped"));
+    std::fs::write(&review_path, &with_note).unwrap(); // another reviewer's edit on disk
+    let s = key(&mut t, &mut term, KeyCode::Char('R'), none);
+    assert!(state::review_reasons(&t.core.state)[k].is_some(), "R read the file again");
+    assert!(s.contains("reviewer:"), "{s}");
+
+    // m lists every warning and message; Esc closes it.
+    let s = key(&mut t, &mut term, KeyCode::Char('m'), none);
+    assert!(t.show_messages && s.contains("warnings and messages"), "{s}");
+    key(&mut t, &mut term, KeyCode::Esc, none);
+    assert!(!t.show_messages);
+
+    // w ranks by |IMU − optical| and selects the worst (checked in the other test); here: the title says so.
+    key(&mut t, &mut term, KeyCode::Char('w'), none);
+    assert!(t.sort_abs && t.sort_desc && t.core.state.selected.is_some());
+
+    // e / E export into the folder typed (here the default: the export folder).
+    key(&mut t, &mut term, KeyCode::Char('e'), none);
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    key(&mut t, &mut term, KeyCode::Char('E'), none);
+    key(&mut t, &mut term, KeyCode::Enter, none);
+    let files: Vec<String> =
+        std::fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(files.iter().any(|f| f.ends_with("_steps.csv")) && files.iter().any(|f| f.ends_with(".png")), "{files:?}");
+
+    // o opens another session by path.
+    key(&mut t, &mut term, KeyCode::Char('o'), none);
+    retype(&mut t, &mut term, cohort.join("P03").to_str().unwrap());
+    t.core.wait_for_background();
+    assert_eq!(t.core.state.dataset.as_ref().unwrap().participant, "P03");
+    let names: Vec<String> =
+        app::trials(&t.core.state).iter().map(|(s, tr)| format!("{} {}", s.participant, tr.name)).collect();
+    assert!(names.iter().all(|n| n.starts_with("P03 ")), "the session's own trials: {names:?}");
+
+    // The mouse: a chart tab, a stride row, a trial row, the wheel over the parameters.
+    let (tab, kind) = t.areas.tabs.iter().find(|(_, c)| *c == ChartKind::Drift).copied().unwrap();
+    click(&mut t, &mut term, MouseEventKind::Down(MouseButton::Left), tab.x + 1, tab.y);
+    assert_eq!(t.chart, kind);
+    key(&mut t, &mut term, KeyCode::Char('1'), none);
+    let a = t.areas.strides;
+    t.stride_offset = 0;
+    click(&mut t, &mut term, MouseEventKind::Down(MouseButton::Left), a.x + 3, a.y + 2 + 3);
+    assert_eq!((t.focus, t.core.state.selected), (Focus::Strides, Some(3)), "the fourth row is stride 3");
+    let p0 = t.param_sel;
+    let a = t.areas.params;
+    click(&mut t, &mut term, MouseEventKind::ScrollDown, a.x + 2, a.y + 2);
+    assert_eq!((t.focus, t.param_sel), (Focus::Params, p0 + 1));
+    let a = t.areas.trials;
+    click(&mut t, &mut term, MouseEventKind::Down(MouseButton::Left), a.x + 2, a.y + 1);
+    t.core.wait_for_background();
+    assert_eq!(t.focus, Focus::Trials);
+    assert_eq!(open(&t), Some(names[t.trial_sel].clone()), "a click opens the trial under it");
+
+    // ? shows the help, q closes it (and does not quit), q then quits.
+    key(&mut t, &mut term, KeyCode::Char('?'), none);
+    key(&mut t, &mut term, KeyCode::Char('q'), none);
+    assert!(!t.help && !t.quit);
+    key(&mut t, &mut term, KeyCode::Char('q'), none);
+    assert!(t.quit);
 }

@@ -268,52 +268,5 @@ fn derived_or_error_cell(ui: &mut egui::Ui, err: Option<&ParamError>, samples: O
     };
 }
 
-/// Every invalid field of `p`, the first problem of each: [`Params::validate`] names the first bad field;
-/// that field is set back to its default and the set checked again, until it passes.
-pub fn field_errors(p: &Params) -> Vec<ParamError> {
-    let mut p = p.clone();
-    let d = Params::default();
-    let mut out: Vec<ParamError> = Vec::new();
-    while let Err(e) = p.validate() {
-        if out.iter().any(|x| x.field == e.field) {
-            break; // resetting did not help (a bound that depends on another field): stop here
-        }
-        match e.field {
-            "validation.fpa_range_deg" => p.validation.fpa_range_deg = d.validation.fpa_range_deg,
-            "trajectory.sensor_position_in_foot_m" => {
-                p.trajectory.sensor_position_in_foot_m = d.trajectory.sensor_position_in_foot_m
-            }
-            k => match super::param_spec::spec(k) {
-                Some(spec) => (spec.set)(&mut p, spec.default_value()),
-                None => {
-                    out.push(e);
-                    break;
-                }
-            },
-        }
-        out.push(e);
-    }
-    out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn field_errors_name_every_bad_field_once() {
-        let mut p = Params::default();
-        assert!(field_errors(&p).is_empty());
-        p.pdp.hanning_span_s = 0.0;
-        p.stance.gyr_norm_max_dps = -1.0;
-        p.validation.fpa_range_deg = Some([10.0, -10.0]);
-        let keys: Vec<&str> = field_errors(&p).iter().map(|e| e.field).collect();
-        assert_eq!(keys, ["stance.gyr_norm_max_dps", "pdp.hanning_span_s", "validation.fpa_range_deg"]);
-        // A bound that depends on another field: |a| max below the default |a| min.
-        let mut p = Params::default();
-        p.stance.acc_norm_max_mps2 = 1.0;
-        let e = field_errors(&p);
-        assert_eq!(e.len(), 1);
-        assert_eq!(e[0].field, "stance.acc_norm_max_mps2");
-    }
-}
+/// Every invalid field (moved to the shared core: the terminal workbench marks them too).
+pub use crate::workbench::param_edit::field_errors;

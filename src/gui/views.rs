@@ -127,45 +127,8 @@ pub fn empty_ui(ui: &mut egui::Ui, s: &AppState) {
     });
 }
 
-/// The reasons strides are left out, counted (a stride with two reasons counts under both), most
-/// frequent first. Reasons are grouped by their name: the text before a `:` or ` (` detail.
-pub fn exclusion_counts(exc: &[Option<String>]) -> Vec<(String, usize)> {
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for why in exc.iter().flatten() {
-        let mut seen: Vec<&str> = Vec::new();
-        for r in why.split(';').map(str::trim).filter(|r| !r.is_empty()) {
-            let name = r.split([':', '(']).next().unwrap_or(r).trim();
-            if seen.contains(&name) {
-                continue;
-            }
-            seen.push(name);
-            match counts.iter_mut().find(|(n, _)| n == name) {
-                Some((_, c)) => *c += 1,
-                None => counts.push((name.to_string(), 1)),
-            }
-        }
-    }
-    counts.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-    counts
-}
-
-/// What an exclusion reason means and what to try, for the common ones.
-pub fn exclusion_hint(reason: &str) -> Option<&'static str> {
-    Some(match reason {
-        "across-gap" => "the stride spans samples lost in transmission (see the gap rule: validation.max_imu_gap_s)",
-        "invalid-samples" => "the device marked samples invalid within the stride",
-        "long" | "short" => {
-            "much longer/shorter than its neighbours (stance.stride_duration_ratio): standing, turns or a missed stance"
-        }
-        "split-stance" => "a stance was split in two (stance.merge_gap_s)",
-        "no-pdp" => "no peak deceleration found (swing too short)",
-        "no-displacement" => "the foot moved < 0.1 m (standing, or a wrong calibration)",
-        "no optical stride" => "no optical stride matched it (outside the mocap volume or synchronisation)",
-        "turn" => "during or just before a turn (validation.turn_*)",
-        "reviewer" => "left out by a reviewer (review.toml)",
-        _ => return None,
-    })
-}
+/// The exclusion reasons counted and explained (moved to the shared core: the terminal workbench uses them).
+pub use crate::workbench::derived::{exclusion_counts, exclusion_hint};
 
 /// The banners over the views: the parameters are invalid or the estimator failed (the views then
 /// show the last valid results), and most strides are left out (with the reasons counted).
@@ -861,22 +824,6 @@ mod tests {
         // Nothing within 12 px: no tooltip.
         let far = tr.position_from_point(&PlotPoint::new(50.0, 15.0));
         assert!(nearest_point(&tr, &pts, far, 12.0).is_none());
-    }
-
-    #[test]
-    fn exclusions_are_counted_by_reason_once_per_stride() {
-        let exc = vec![
-            Some("across-gap".to_string()),
-            Some("long;across-gap; no optical stride".to_string()),
-            None,
-            Some("reviewer: shoe untied; outside-walkway (y > 1.50 m)".to_string()),
-            Some("across-gap;across-gap".to_string()),
-        ];
-        let c = exclusion_counts(&exc);
-        assert_eq!(c[0], ("across-gap".to_string(), 3));
-        assert!(c.contains(&("reviewer".to_string(), 1)) && c.contains(&("outside-walkway".to_string(), 1)));
-        assert!(c.contains(&("long".to_string(), 1)) && c.contains(&("no optical stride".to_string(), 1)));
-        assert_eq!(c.iter().map(|x| x.1).sum::<usize>(), 7);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The terminal workbench's own UI state (focus, sort, scroll, text fields) and the key/mouse map onto
 //! [`crate::workbench::state::Command`]s. Everything else is the shared [`Core`].
 
-use crate::params::{ParamSpec, PARAMS};
+use crate::params::{ParamSpec, PARAMS, PRESETS};
 use crate::workbench::figure::Frame3d;
 use crate::workbench::state::{self, Command, Message, Source, View};
 use crate::workbench::{derived, load, param_edit, Core};
@@ -25,6 +25,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("x", "exclude the stride with a note / un-exclude (review.toml)"),
     ("R", "read review.toml again from disk"),
     ("d / D", "reset the selected / every parameter to its default"),
+    ("P", "parameter set heijs2023 | tan2021 | fpalab (menu)"),
     ("a / u / r", "pin the current parameters as A / unpin A / restore A"),
     ("s / S", "save the parameters (TOML) / save under another name"),
     ("L", "load a parameter TOML file"),
@@ -97,6 +98,16 @@ impl Column {
         Column::DiffTraj,
         Column::Flags,
     ];
+    /// The header in an 80-column terminal.
+    pub fn short_header(self) -> &'static str {
+        match self {
+            Column::Start => "t s",
+            Column::Traj => "trj°",
+            Column::DiffTraj => "Δtrj",
+            Column::Flags => "flags",
+            c => c.header(),
+        }
+    }
     pub fn header(self) -> &'static str {
         match self {
             Column::Stride => "#",
@@ -172,6 +183,8 @@ pub struct Tui {
     pub input: Option<Input>,
     pub help: bool,
     pub show_messages: bool,
+    /// The preset menu is open at this row of [`crate::params::PRESETS`].
+    pub preset_menu: Option<usize>,
     /// Start and length of the signals window, s.
     pub window_start_s: f64,
     pub window_s: f64,
@@ -217,6 +230,7 @@ impl Tui {
             input: None,
             help: false,
             show_messages: false,
+            preset_menu: None,
             window_start_s: 0.0,
             window_s: 10.0,
             no_color: std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()),
@@ -451,6 +465,9 @@ impl Tui {
         if let Some(input) = self.input.take() {
             return self.key_input(input, k);
         }
+        if let Some(row) = self.preset_menu {
+            return self.key_preset_menu(row, k.code);
+        }
         if self.help || self.show_messages {
             if matches!(k.code, KeyCode::Esc | KeyCode::Char('q') | KeyCode::Char('?') | KeyCode::Char('m')) {
                 self.help = false;
@@ -492,6 +509,10 @@ impl Tui {
             KeyCode::Char('R') => self.send(Command::ReloadReview),
             KeyCode::Char('d') => self.reset_param(),
             KeyCode::Char('D') => self.send(Command::ResetAllParams),
+            KeyCode::Char('P') => {
+                let now = self.core.state.params.preset_name();
+                self.preset_menu = Some(PRESETS.iter().position(|p| Some(*p) == now).unwrap_or(0));
+            }
             KeyCode::Char('a') => self.send(Command::PinA),
             KeyCode::Char('u') => self.send(Command::UnpinA),
             KeyCode::Char('r') => self.send(Command::RestoreA),
@@ -504,6 +525,29 @@ impl Tui {
             KeyCode::Char('e') => self.ask_path(PathPurpose::ExportSteps),
             KeyCode::Char('E') => self.ask_path(PathPurpose::ExportFigure),
             KeyCode::Char('o') => self.ask_path(PathPurpose::Open),
+            _ => {}
+        }
+    }
+
+    /// The preset menu: ↑↓ choose, Enter applies the set (keeping calibration, method, orientation and
+    /// validation settings, see [`param_edit::with_preset`]), Esc / q / P close it.
+    fn key_preset_menu(&mut self, row: usize, code: KeyCode) {
+        let n = PRESETS.len();
+        match code {
+            KeyCode::Up | KeyCode::Char('k') => self.preset_menu = Some((row + n - 1) % n),
+            KeyCode::Down | KeyCode::Char('j') => self.preset_menu = Some((row + 1) % n),
+            KeyCode::Enter | KeyCode::Char(' ') => {
+                self.preset_menu = None;
+                let name = PRESETS[row.min(n - 1)];
+                if let Some(p) = param_edit::with_preset(&self.core.state.params, name) {
+                    self.send(Command::SetParams(p));
+                    self.send(Command::Notify(Message::info(format!(
+                        "parameter set {name}: {}",
+                        param_edit::preset_about(name)
+                    ))));
+                }
+            }
+            KeyCode::Esc | KeyCode::Char('q') | KeyCode::Char('P') => self.preset_menu = None,
             _ => {}
         }
     }

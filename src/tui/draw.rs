@@ -75,6 +75,8 @@ pub fn draw(t: &mut Tui, f: &mut Frame) {
         draw_help(t, f, area);
     } else if t.show_messages {
         draw_messages(t, f, area);
+    } else if t.preset_menu.is_some() {
+        draw_preset_menu(t, f, area);
     }
     if t.core.state.pending_write.is_some() {
         draw_overwrite(t, f, area);
@@ -84,13 +86,15 @@ pub fn draw(t: &mut Tui, f: &mut Frame) {
 fn draw_header(t: &Tui, f: &mut Frame, a: Rect) {
     let s = &t.core.state;
     let what = s.dataset.as_ref().map_or("nothing open".to_string(), |d| {
-        format!("{} ({}, {} foot)", d.label, d.condition.as_str(), state::side(s).as_str())
+        format!("{} ({}, {})", d.label, d.condition.as_str(), state::side(s).as_str())
     });
-    let file = s
-        .params_path
-        .as_ref()
-        .and_then(|p| p.file_name())
-        .map_or("default parameters".to_string(), |n| n.to_string_lossy().into_owned());
+    let file = s.params_path.as_ref().and_then(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned());
+    let file = match (file, s.params.preset_name()) {
+        (Some(f), Some(p)) => format!("{f} = {p}"),
+        (Some(f), None) => f,
+        (None, Some(p)) => format!("preset {p}"),
+        (None, None) => "custom parameters".to_string(),
+    };
     let dirty = if state::is_dirty(s) { " *unsaved" } else { "" };
     let busy = if t.core.job.is_some() {
         " · loading…"
@@ -100,7 +104,7 @@ fn draw_header(t: &Tui, f: &mut Frame, a: Rect) {
         ""
     };
     let text = format!(
-        " fpalab{dirty} · {} strides{busy} · {what} · {file} {} · estimator {:.1} ms",
+        " fpalab · {} strides · {file}{dirty} · {what}{busy} · {} · estimator {:.1} ms",
         state::stride_count(s),
         s.params.hash_hex().chars().take(8).collect::<String>(),
         s.results.compute_ms
@@ -158,6 +162,7 @@ fn draw_params(t: &mut Tui, f: &mut Frame, a: Rect) {
     t.param_offset = scroll(t.param_offset, t.param_sel, inner_h);
     let counts = s.dataset.as_ref().map(|d| s.params.samples(d.signals.rate_hz));
     let width = a.width.saturating_sub(2) as usize;
+    let errors = param_edit::field_errors(&s.params);
     let mut lines = Vec::new();
     for (i, row) in rows.iter().enumerate().skip(t.param_offset).take(inner_h) {
         let (label, value, unit, is_default) = match row {
@@ -184,14 +189,26 @@ fn draw_params(t: &mut Tui, f: &mut Frame, a: Rect) {
             (Some(Input::Param { key, text }), Some(spec)) if *key == spec.key => Some(text.clone()),
             _ => None,
         };
-        let mark = if is_default { " " } else { "•" };
+        let invalid = row.is_some_and(|spec| errors.iter().any(|e| e.field == spec.key));
+        let mark = if invalid {
+            "!"
+        } else if is_default {
+            " "
+        } else {
+            "•"
+        };
         let value = editing.map_or(value, |e| format!("{e}▏"));
         let text = format!("{mark}{label}: {value} {unit}");
         let text: String = text.chars().take(width).collect();
         let st = if i == t.param_sel && t.focus == Focus::Params { t.sel_style() } else { Style::default() };
         lines.push(Line::styled(text, st));
     }
-    let title = format!("parameters (• changed, [default]) {}/{}", t.param_sel + 1, rows.len());
+    let title = format!(
+        "parameters {} (• changed, ! invalid, [default]) {}/{}",
+        s.params.preset_name().unwrap_or("custom"),
+        t.param_sel + 1,
+        rows.len()
+    );
     f.render_widget(Paragraph::new(lines).block(t.pane(title, Focus::Params)), a);
 }
 
@@ -216,6 +233,9 @@ fn draw_table(t: &mut Tui, f: &mut Frame, a: Rect) {
     let sel_row = t.selected_row();
     t.stride_offset = scroll(t.stride_offset, sel_row.unwrap_or(t.stride_offset), inner_h);
     let arrow = if t.sort_desc { "↓" } else { "↑" };
+    // Below 72 columns (an 80-column terminal): one decimal and short headers, so no column is cut.
+    let narrow = a.width < 72;
+    let dec = if narrow { 1 } else { 2 };
     let header = Row::new(Column::ALL.iter().enumerate().map(|(i, c)| {
         let h = format!(
             "{}{}",
@@ -230,6 +250,7 @@ fn draw_table(t: &mut Tui, f: &mut Frame, a: Rect) {
                 ""
             }
         );
+        let h = if narrow { format!("{}{}", c.short_header(), &h[c.header().len()..]) } else { h };
         Cell::from(format!("{}{h}", i + 1)).style(Style::default().add_modifier(Modifier::BOLD))
     }));
     let body: Vec<Row> = order
@@ -239,7 +260,7 @@ fn draw_table(t: &mut Tui, f: &mut Frame, a: Rect) {
         .take(inner_h)
         .map(|(i, &k)| {
             let r = &rows[k];
-            let d = |x: Option<f64>| fmt(x.zip(r.fpa_optical_deg).map(|(a, b)| a - b), 2);
+            let d = |x: Option<f64>| fmt(x.zip(r.fpa_optical_deg).map(|(a, b)| a - b), dec);
             let why = if r.excluded.is_empty() { r.flags.clone() } else { r.excluded.clone() };
             let st = if Some(i) == sel_row {
                 t.sel_style()
@@ -250,10 +271,10 @@ fn draw_table(t: &mut Tui, f: &mut Frame, a: Rect) {
             };
             Row::new(vec![
                 Cell::from(k.to_string()),
-                Cell::from(format!("{:.2}", r.t_start_s)),
-                Cell::from(fmt(r.fpa_pdp_deg, 2)),
-                Cell::from(fmt(r.fpa_traj_deg, 2)),
-                Cell::from(fmt(r.fpa_optical_deg, 2)),
+                Cell::from(format!("{:.dec$}", r.t_start_s)),
+                Cell::from(fmt(r.fpa_pdp_deg, dec)),
+                Cell::from(fmt(r.fpa_traj_deg, dec)),
+                Cell::from(fmt(r.fpa_optical_deg, dec)),
                 Cell::from(d(r.fpa_pdp_deg)),
                 Cell::from(d(r.fpa_traj_deg)),
                 Cell::from(if why.is_empty() { "ok".to_string() } else { why }),
@@ -261,16 +282,20 @@ fn draw_table(t: &mut Tui, f: &mut Frame, a: Rect) {
             .style(st)
         })
         .collect();
-    let widths = [
-        Constraint::Length(4),
-        Constraint::Length(8),
-        Constraint::Length(7),
-        Constraint::Length(7),
-        Constraint::Length(7),
-        Constraint::Length(7),
-        Constraint::Length(7),
-        Constraint::Min(10),
-    ];
+    let widths = if narrow {
+        [3, 6, 6, 6, 6, 6, 6].map(Constraint::Length).into_iter().chain([Constraint::Min(6)]).collect::<Vec<_>>()
+    } else {
+        vec![
+            Constraint::Length(4),
+            Constraint::Length(8),
+            Constraint::Length(7),
+            Constraint::Length(7),
+            Constraint::Length(7),
+            Constraint::Length(7),
+            Constraint::Length(7),
+            Constraint::Min(10),
+        ]
+    };
     let n_exc = rows.iter().filter(|r| !r.excluded.is_empty()).count();
     let title = format!(
         "strides: {} ({} excluded) · sort {}{}",
@@ -302,6 +327,10 @@ fn bounds(pts: &[&[(f64, f64)]]) -> ([f64; 2], [f64; 2]) {
 }
 
 fn labels(b: [f64; 2], d: usize) -> Vec<Line<'static>> {
+    // Enough decimals that the three labels differ (a range of 0.1 m/s² needs two).
+    let span = (b[1] - b[0]).abs();
+    let d =
+        if span > 0.0 && span.is_finite() { d.max((-(span / 2.0).log10()).ceil().clamp(0.0, 4.0) as usize) } else { d };
     vec![
         Line::from(format!("{:.d$}", b[0])),
         Line::from(format!("{:.d$}", 0.5 * (b[0] + b[1]))),
@@ -454,7 +483,9 @@ fn draw_chart(t: &mut Tui, f: &mut Frame, a: Rect) {
             f.render_widget(chart, ch);
         }
         ChartKind::Stride => {
-            let Some(k) = s.selected.or((!e.strides.is_empty()).then_some(0)) else { return };
+            // The selected stride, else the first one used in the statistics (else the first).
+            let first_clean = e.strides.iter().position(|st| st.is_clean() && st.pdp_sample.is_some());
+            let Some(k) = s.selected.or(first_clean).or((!e.strides.is_empty()).then_some(0)) else { return };
             let (Some(st), Some(tr)) = (e.strides.get(k), e.traces.stride(k)) else { return };
             let dt = 1.0 / e.rate_hz;
             let comp = |c: usize| -> Vec<(f64, f64)> {
@@ -596,10 +627,33 @@ fn summary_rows(t: &Tui) -> Vec<(String, SummaryRow)> {
 }
 
 fn summary_height(t: &Tui) -> u16 {
-    summary_rows(t).len() as u16 + 1
+    summary_rows(t).len() as u16 + 1 + u16::from(t.core.state.pinned.is_some())
+}
+
+/// When "A" is pinned: what differs between A and B (the current parameters), on one line.
+fn compare_line(t: &Tui) -> Option<String> {
+    let s = &t.core.state;
+    let a = s.pinned.as_ref()?;
+    let d = derived::param_differences(&a.params, &s.params);
+    let n =
+        |e: Option<&std::sync::Arc<crate::estimate::Estimate>>| e.map_or("–".into(), |e| e.strides.len().to_string());
+    let what = if d.is_empty() { "same parameters".to_string() } else { d.join(", ") };
+    Some(format!(
+        " A (pinned) {} · B (current) {} strides · {what}",
+        n(a.estimate.as_ref()),
+        n(s.results.estimate.as_ref())
+    ))
 }
 
 fn draw_summary(t: &Tui, f: &mut Frame, a: Rect) {
+    let a = match compare_line(t) {
+        Some(line) => {
+            let [top, rest] = Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(a);
+            f.render_widget(Paragraph::new(line).style(t.fg(PINNED).add_modifier(Modifier::BOLD)), top);
+            rest
+        }
+        None => a,
+    };
     let rows = summary_rows(t);
     if rows.is_empty() {
         f.render_widget(
@@ -629,38 +683,9 @@ fn draw_summary(t: &Tui, f: &mut Frame, a: Rect) {
     f.render_widget(Table::new(body, widths).header(header), a);
 }
 
-/// Every warning about what is on screen: estimator, plausibility, validation / sync, review file.
+/// Every warning about what is on screen (the core's list, shared with the egui workbench).
 pub fn warnings(t: &Tui) -> Vec<String> {
-    let s = &t.core.state;
-    let mut w = Vec::new();
-    if let Some(e) = &s.results.error {
-        w.push(format!("estimator: {e}"));
-    }
-    w.extend(s.results.warnings.iter().cloned());
-    if let Some(e) = &t.core.stats.error {
-        w.push(format!("validation: {e}"));
-    }
-    if let (Some(v), Some(d)) = (&t.core.stats.validation, &s.dataset) {
-        for r in v.trials.iter().filter(|r| r.participant == d.participant && r.trial == d.trial) {
-            if let Some(e) = &r.sync_error {
-                w.push(format!("sync: {e}"));
-            }
-            w.extend(r.warnings.iter().map(|x| format!("{}: {x}", r.trial)));
-        }
-    }
-    if let Some(e) = &s.results.estimate {
-        let (reasons, stale) = state::review_match(s, e);
-        let n = reasons.iter().filter(|r| r.is_some()).count();
-        if n > 0 {
-            w.push(format!("{n} stride(s) excluded by a reviewer (review.toml)"));
-        }
-        if !stale.is_empty() {
-            w.push(format!("{} reviewer exclusion(s) name no stride of this trial (stale)", stale.len()));
-        }
-    }
-    w.sort();
-    w.dedup();
-    w
+    t.core.warnings()
 }
 
 fn draw_message(t: &Tui, f: &mut Frame, a: Rect) {
@@ -744,6 +769,29 @@ fn draw_messages(t: &Tui, f: &mut Frame, a: Rect) {
         Paragraph::new(lines)
             .wrap(Wrap { trim: false })
             .block(Block::bordered().title("warnings and messages, newest first (Esc closes)")),
+        r,
+    );
+}
+
+fn draw_preset_menu(t: &Tui, f: &mut Frame, a: Rect) {
+    let Some(sel) = t.preset_menu else { return };
+    let now = t.core.state.params.preset_name();
+    let r = centered(a, a.width.saturating_sub(4).min(110), crate::params::PRESETS.len() as u16 + 4);
+    let mut lines: Vec<Line> = crate::params::PRESETS
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let mark = if Some(*name) == now { "●" } else { " " };
+            let text = format!("{mark} {name:<10} {}", param_edit::preset_about(name));
+            let st = if i == sel { t.sel_style() } else { Style::default() };
+            Line::styled(text, st)
+        })
+        .collect();
+    lines.push(Line::from(""));
+    lines.push(Line::from("keeps calibration, method, orientation and validation settings"));
+    f.render_widget(Clear, r);
+    f.render_widget(
+        Paragraph::new(lines).block(Block::bordered().title("parameter set (↑↓, Enter applies, Esc closes)")),
         r,
     );
 }

@@ -3,7 +3,7 @@
 //! `validate::drift`), A/B parameter differences. Shared by the egui and the terminal front ends.
 
 use super::state::{self, AppState};
-use crate::estimate::{flags_to_string, Estimate, Stride};
+use crate::estimate::{flags_to_string, Estimate, Stride, StrideFlag};
 use crate::export::stride_table::{StrideRow, TrialMeta};
 use crate::validate::drift::{DriftBin, DriftFit};
 use crate::validate::summary::SummaryRow;
@@ -14,26 +14,10 @@ pub fn pinned_estimate(s: &AppState) -> Option<Arc<Estimate>> {
     s.pinned.as_ref()?.estimate.clone()
 }
 
-/// The dotted keys (and named settings) in which two parameter sets differ.
+/// The parameters in which two sets differ, `key a -> b`, every row of the parameter table
+/// ([`super::param_edit::differences`]).
 pub fn param_differences(a: &crate::Params, b: &crate::Params) -> Vec<String> {
-    let mut out: Vec<String> = super::param_spec::SPECS
-        .iter()
-        .filter(|sp| (sp.get)(a) != (sp.get)(b))
-        .map(|sp| format!("{} {} -> {}", sp.key, (sp.get)(a), (sp.get)(b)))
-        .collect();
-    if a.calibration != b.calibration {
-        out.push(format!("calibration {} -> {}", a.calibration.as_str(), b.calibration.as_str()));
-    }
-    if a.method != b.method {
-        out.push(format!("method {:?} -> {:?}", a.method, b.method));
-    }
-    if a.heading_reset != b.heading_reset {
-        out.push(format!("heading_reset {} -> {}", a.heading_reset, b.heading_reset));
-    }
-    if a.orientation != b.orientation && out.is_empty() {
-        out.push("orientation settings".into());
-    }
-    out
+    super::param_edit::differences(a, b)
 }
 
 /// The stride whose time span contains `t` (s), else the nearest by midpoint.
@@ -70,8 +54,10 @@ pub fn reference_of(s: &AppState, e: &Estimate) -> (Vec<Option<f64>>, Vec<Option
         let r = refs.as_ref().and_then(|r| state::reference_for(r, st));
         opt.push(r.and_then(|r| r.fpa_deg));
         let mut why: Vec<String> = Vec::new();
-        if !st.flags.is_empty() {
-            why.push(flags_to_string(&st.flags));
+        if !st.is_clean() {
+            // `recovered` is informative (validate keeps such strides): not a reason to leave one out.
+            let flags: Vec<StrideFlag> = st.flags.iter().copied().filter(|f| *f != StrideFlag::Recovered).collect();
+            why.push(flags_to_string(&flags));
         }
         if let Some(x) = r.and_then(|r| r.excluded.clone()) {
             why.push(x);
@@ -137,4 +123,99 @@ pub fn drift_points(bins: &[DriftBin], method: &str) -> Vec<[f64; 2]> {
 /// (IMU, optical) FPA pairs (deg) of the straight strides of `rows` for `method` (`pdp` | `trajectory`).
 pub fn pairs(rows: &[StrideRow], method: &str) -> Vec<(f64, f64)> {
     crate::validate::summary::pairs(rows.iter(), method)
+}
+
+/// The reasons strides are left out, counted (a stride with two reasons counts under both), most
+/// frequent first. Reasons are grouped by their name: the text before a `:` or ` (` detail.
+pub fn exclusion_counts(exc: &[Option<String>]) -> Vec<(String, usize)> {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for why in exc.iter().flatten() {
+        let mut seen: Vec<&str> = Vec::new();
+        for r in why.split(';').map(str::trim).filter(|r| !r.is_empty()) {
+            let name = r.split([':', '(']).next().unwrap_or(r).trim();
+            if seen.contains(&name) {
+                continue;
+            }
+            seen.push(name);
+            match counts.iter_mut().find(|(n, _)| n == name) {
+                Some((_, c)) => *c += 1,
+                None => counts.push((name.to_string(), 1)),
+            }
+        }
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    counts
+}
+
+/// What an exclusion reason means and what to try, for the common ones (estimator flags and the
+/// validation's exclusions by their CSV names).
+pub fn exclusion_hint(reason: &str) -> Option<&'static str> {
+    Some(match reason {
+        "across-gap" | "imu-gap" => {
+            "the stride lost samples while the foot moved, or at the samples its FPA uses (gaps.max_lost_s)"
+        }
+        "invalid-samples" | "imu-invalid-samples" => "the device marked samples invalid within the stride",
+        "long" | "short" => {
+            "much longer/shorter than its neighbours (stance.stride_duration_ratio): standing, turns or a missed stance"
+        }
+        "split-stance" => "a stance was split in two (stance.merge_gap_s)",
+        "no-pdp" => "no peak deceleration found (swing too short)",
+        "no-displacement" => "the foot moved < 0.1 m (standing, or a wrong calibration)",
+        "pdp-traj-disagree" => {
+            "PDP and trajectory FPA disagree by more than plausibility allows (calibration or PDP search)"
+        }
+        "no optical stride" => "no optical stride matched it (outside the mocap volume or synchronisation)",
+        "turning" | "before-turn" => "during or just before a turn (turn.* for the IMU, validation.turn_* for mocap)",
+        "outside-walkway" => "the optical stride is outside the lab's walkway ([lab] in session.toml)",
+        "reviewer" => "left out by a reviewer (review.toml)",
+        _ => return None,
+    })
+}
+
+/// When most strides of the current results are left out of the statistics: the headline
+/// (`31 of 47 strides are left out of the statistics`) and the reasons counted (`20 long, 11 turning`).
+/// `None` when at most half are left out. Both workbenches show it over their views.
+pub fn exclusion_note(s: &AppState) -> Option<(String, String)> {
+    let e = s.results.estimate.as_ref()?;
+    let (_, exc) = reference_of(s, e);
+    let n = e.strides.len();
+    let n_excl = exc.iter().filter(|x| x.is_some()).count();
+    if n == 0 || 2 * n_excl <= n {
+        return None;
+    }
+    let counts = exclusion_counts(&exc);
+    let text: Vec<String> = counts.iter().map(|(r, c)| format!("{c} {r}")).collect();
+    let head = if n_excl == n {
+        format!("All {n} strides are left out of the statistics")
+    } else {
+        format!("{n_excl} of {n} strides are left out of the statistics")
+    };
+    Some((head, format!("reasons: {}", text.join(", "))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exclusions_are_counted_by_reason_once_per_stride() {
+        let exc = vec![
+            Some("across-gap".to_string()),
+            Some("long;across-gap; no optical stride".to_string()),
+            None,
+            Some("reviewer: shoe untied; outside-walkway (y > 1.50 m)".to_string()),
+            Some("across-gap;across-gap".to_string()),
+        ];
+        let c = exclusion_counts(&exc);
+        assert_eq!(c[0], ("across-gap".to_string(), 3));
+        assert!(c.contains(&("reviewer".to_string(), 1)) && c.contains(&("outside-walkway".to_string(), 1)));
+        assert!(c.contains(&("long".to_string(), 1)) && c.contains(&("no optical stride".to_string(), 1)));
+        assert_eq!(c.iter().map(|x| x.1).sum::<usize>(), 7);
+        // Every estimator flag that leaves a stride out has a hint; the informative `recovered` has none.
+        use crate::estimate::StrideFlag::*;
+        for f in [SplitStance, Short, Long, AcrossGap, InvalidSamples, NoPdp, NoDisplacement, PdpTrajDisagree, Turning]
+        {
+            assert!(exclusion_hint(f.as_str()).is_some(), "{}", f.as_str());
+        }
+    }
 }

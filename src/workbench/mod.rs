@@ -232,6 +232,53 @@ impl Core {
         }
     }
 
+    /// Every warning about what is on screen, sorted, each once: the estimator's error, its and the
+    /// plausibility checks' warnings, the background validation's error, the open trial's synchronisation
+    /// and validation warnings, the exclusions note when most strides are left out, and the review file's
+    /// reviewer-excluded and stale exclusions. Both front ends list these (the CLI prints the same kinds).
+    pub fn warnings(&self) -> Vec<String> {
+        let s = &self.state;
+        let mut w = Vec::new();
+        if let Some(e) = &s.results.error {
+            let invalid = !param_edit::field_errors(&s.params).is_empty();
+            let head = if invalid { "invalid parameters" } else { "the estimator could not run" };
+            let tail = if s.results.estimate.is_some() {
+                format!(" (the views show the last valid results, parameters {})", s.results.params_hash)
+            } else {
+                String::new()
+            };
+            w.push(format!("{head}: {e}{tail}"));
+        }
+        w.extend(s.results.warnings.iter().cloned());
+        if let Some(e) = &self.stats.error {
+            w.push(format!("validation: {e}"));
+        }
+        if let (Some(v), Some(d)) = (&self.stats.validation, &s.dataset) {
+            for r in v.trials.iter().filter(|r| r.participant == d.participant && r.trial == d.trial) {
+                if let Some(e) = &r.sync_error {
+                    w.push(format!("sync: {e}"));
+                }
+                w.extend(r.warnings.iter().map(|x| format!("{}: {x}", r.trial)));
+            }
+        }
+        if let Some((head, reasons)) = derived::exclusion_note(s) {
+            w.push(format!("{head} ({reasons})"));
+        }
+        if let Some(e) = &s.results.estimate {
+            let (reasons, stale) = state::review_match(s, e);
+            let n = reasons.iter().filter(|r| r.is_some()).count();
+            if n > 0 {
+                w.push(format!("{n} stride(s) excluded by a reviewer (review.toml)"));
+            }
+            if !stale.is_empty() {
+                w.push(format!("{} reviewer exclusion(s) name no stride of this trial (stale)", stale.len()));
+            }
+        }
+        w.sort();
+        w.dedup();
+        w
+    }
+
     /// The first file a pending write would overwrite (answer with `Command::AnswerOverwrite`).
     pub fn pending_overwrite(&self) -> Option<&Path> {
         let w = self.state.pending_write.as_ref()?;

@@ -2,7 +2,7 @@
 //! edit parameters as text (the terminal workbench). Numbers go through the table's accessors; flags,
 //! choices and lists through the TOML form of [`Params`], so the serde names are the only spelling.
 
-use crate::params::{Kind, ParamSpec, Params, PARAMS};
+use crate::params::{spec, Kind, ParamError, ParamSpec, Params, PARAMS};
 
 fn lookup<'a>(v: &'a toml::Value, key: &str) -> Option<&'a toml::Value> {
     key.split('.').try_fold(v, |v, k| v.get(k))
@@ -117,6 +117,89 @@ fn set_toml(p: &Params, key: &str, value: Option<toml::Value>) -> Result<Params,
     Params::from_toml_str(&text).map_err(|e| format!("{key}: {e}"))
 }
 
+/// Every invalid field of `p`, the first problem of each: [`Params::validate`] names the first bad field;
+/// that field is set back to its default and the set checked again, until it passes. Both workbenches
+/// mark these fields (the egui panel beside the field, the terminal list with `!`).
+pub fn field_errors(p: &Params) -> Vec<ParamError> {
+    let mut p = p.clone();
+    let d = Params::default();
+    let mut out: Vec<ParamError> = Vec::new();
+    while let Err(e) = p.validate() {
+        if out.iter().any(|x| x.field == e.field) {
+            break; // resetting did not help (a bound that depends on another field): stop here
+        }
+        match spec(e.field) {
+            // Any kind of parameter goes back to its default through its TOML form.
+            Some(s) => match with_value(&p, s, &value_text(&d, s)) {
+                Ok(q) => p = q,
+                Err(_) => {
+                    out.push(e);
+                    break;
+                }
+            },
+            None => {
+                out.push(e);
+                break;
+            }
+        }
+        out.push(e);
+    }
+    out
+}
+
+/// What each named parameter set of [`crate::params::PRESETS`] is, in one line (the preset menus).
+pub fn preset_about(name: &str) -> &'static str {
+    match name {
+        "heijs2023" => "the thesis exactly (chapter 6, §8.1): the defaults",
+        "tan2021" => "SageMotion (Tan et al. 2021): Hanning 0.29 s, peak search from 56 %, smoothing α 0.8",
+        "fpalab" => "most accurate here (docs/accuracy.md): lever-arm corrected trajectory and PDP",
+        _ => "",
+    }
+}
+
+/// `p` turned into the named parameter set `name` ([`crate::params::preset`]), keeping what is chosen per
+/// run and not part of a preset (calibration, method, orientation source, validation settings and the
+/// sensor position a session supplies — what [`Params::preset_name`] ignores); `None` for an unknown name.
+/// The preset menus of both workbenches apply it with `Command::SetParams`.
+pub fn with_preset(p: &Params, name: &str) -> Option<Params> {
+    let mut q = crate::params::preset(name)?;
+    q.calibration = p.calibration;
+    q.method = p.method;
+    q.orientation = p.orientation.clone();
+    q.validation = p.validation.clone();
+    q.trajectory.sensor_position_in_foot_m = p.trajectory.sensor_position_in_foot_m;
+    Some(q)
+}
+
+/// The parameters in which `a` and `b` differ, every row of [`PARAMS`] (numbers, flags, choices, lists),
+/// as `key a -> b` in the table's order (the A/B compare of both workbenches).
+pub fn differences(a: &Params, b: &Params) -> Vec<String> {
+    if a == b {
+        return Vec::new();
+    }
+    let (Ok(ta), Ok(tb)) = (toml::from_str::<toml::Value>(&a.to_toml()), toml::from_str::<toml::Value>(&b.to_toml()))
+    else {
+        return vec!["parameters differ".into()];
+    };
+    let text = |p: &Params, t: &toml::Value, s: &ParamSpec| -> String {
+        if let Kind::Number(_) = s.kind {
+            return value_text(p, s);
+        }
+        match lookup(t, s.key) {
+            None => "none".into(),
+            Some(toml::Value::String(x)) => x.clone(),
+            Some(x) => x.to_string(),
+        }
+    };
+    PARAMS
+        .iter()
+        .filter_map(|s| {
+            let (x, y) = (text(a, &ta, s), text(b, &tb, s));
+            (x != y).then(|| format!("{} {x} -> {y}", s.key))
+        })
+        .collect()
+}
+
 /// Every parameter row, in the table's order.
 pub fn all() -> &'static [ParamSpec] {
     PARAMS
@@ -139,19 +222,68 @@ mod tests {
     #[test]
     fn choices_flags_and_lists_change_the_params() {
         let p = Params::default();
-        let cal = crate::params::spec("calibration").unwrap();
+        let cal = spec("calibration").unwrap();
         let q = cycled(&p, cal, 1).unwrap();
         assert_ne!(q.calibration, p.calibration);
         assert_eq!(cycled(&q, cal, -1).unwrap().calibration, p.calibration);
-        let hr = crate::params::spec("heading_reset").unwrap();
+        let hr = spec("heading_reset").unwrap();
         assert_eq!(cycled(&p, hr, 1).unwrap().heading_reset, !p.heading_reset);
-        let r = crate::params::spec("validation.fpa_range_deg").unwrap();
+        let r = spec("validation.fpa_range_deg").unwrap();
         let q = with_value(&p, r, "-30, 45").unwrap();
         assert_eq!(q.validation.fpa_range_deg, Some([-30.0, 45.0]));
         assert_eq!(with_value(&q, r, "none").unwrap().validation.fpa_range_deg, None);
         assert!(with_value(&p, cal, "sideways").unwrap_err().contains("fixture | dynamic"));
-        let n = crate::params::spec("stance.gyr_norm_max_dps").unwrap();
+        let n = spec("stance.gyr_norm_max_dps").unwrap();
         assert!(with_value(&p, n, "abc").is_err());
         assert_eq!(with_value(&p, n, "42").unwrap().stance.gyr_norm_max_dps, 42.0);
+    }
+
+    #[test]
+    fn field_errors_name_every_bad_field_once() {
+        let mut p = Params::default();
+        assert!(field_errors(&p).is_empty());
+        p.pdp.hanning_span_s = 0.0;
+        p.stance.gyr_norm_max_dps = -1.0;
+        p.validation.fpa_range_deg = Some([10.0, -10.0]);
+        let keys: Vec<&str> = field_errors(&p).iter().map(|e| e.field).collect();
+        assert_eq!(keys, ["stance.gyr_norm_max_dps", "pdp.hanning_span_s", "validation.fpa_range_deg"]);
+        // A bound that depends on another field: |a| max below the default |a| min.
+        let mut p = Params::default();
+        p.stance.acc_norm_max_mps2 = 1.0;
+        let e = field_errors(&p);
+        assert_eq!(e.len(), 1);
+        assert_eq!(e[0].field, "stance.acc_norm_max_mps2");
+        // A list parameter out of its range is named too (and then reset through its text).
+        let mut p = Params::default();
+        p.pdp.foot_point_m = Some([5.0, 0.0, 0.0]);
+        p.stance.gyr_norm_max_dps = -1.0;
+        let keys: Vec<&str> = field_errors(&p).iter().map(|e| e.field).collect();
+        assert!(keys.contains(&"pdp.foot_point_m") && keys.contains(&"stance.gyr_norm_max_dps"), "{keys:?}");
+    }
+
+    #[test]
+    fn a_preset_keeps_the_choices_made_per_run_and_is_named() {
+        let mut p = Params {
+            calibration: crate::params::CalibrationMode::Fixture,
+            method: crate::params::Method::Trajectory,
+            ..Default::default()
+        };
+        p.stance.gyr_norm_max_dps = 42.0;
+        for name in crate::params::PRESETS {
+            let q = with_preset(&p, name).unwrap();
+            assert_eq!(q.preset_name(), Some(name));
+            assert_eq!((q.calibration, q.method), (p.calibration, p.method));
+            assert_eq!(q.stance.gyr_norm_max_dps, Params::default().stance.gyr_norm_max_dps, "{name}");
+            assert!(!preset_about(name).is_empty());
+        }
+        assert!(with_preset(&p, "nope").is_none());
+        let t = with_preset(&p, "tan2021").unwrap();
+        let d = differences(&p, &t);
+        assert!(d.iter().any(|x| x.starts_with("pdp.hanning_span_s 0.5 -> 0.29")), "{d:?}");
+        assert!(d.iter().any(|x| x.starts_with("stance.gyr_norm_max_dps 42 -> ")), "{d:?}");
+        assert!(!d.iter().any(|x| x.starts_with("calibration")), "{d:?}");
+        let f = with_preset(&p, "fpalab").unwrap();
+        assert!(differences(&t, &f).contains(&"pdp.lever_arm_correction false -> true".to_string()));
+        assert!(differences(&p, &p).is_empty());
     }
 }

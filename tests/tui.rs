@@ -483,7 +483,7 @@ fn every_key_binding_in_the_help_does_what_it_says() {
     std::fs::write(&review_path, &with_note).unwrap(); // another reviewer's edit on disk
     let s = key(&mut t, &mut term, KeyCode::Char('R'), none);
     assert!(state::review_reasons(&t.core.state)[k].is_some(), "R read the file again");
-    assert!(s.contains("reviewer:"), "{s}");
+    assert!(s.contains("excluded by a reviewer"), "the warning line says so:\n{s}");
 
     // m lists every warning and message; Esc closes it.
     let s = key(&mut t, &mut term, KeyCode::Char('m'), none);

@@ -283,7 +283,7 @@ fn draw_table(t: &mut Tui, f: &mut Frame, a: Rect) {
         })
         .collect();
     let widths = if narrow {
-        [3, 6, 6, 6, 6, 6, 6].map(Constraint::Length).into_iter().chain([Constraint::Min(6)]).collect::<Vec<_>>()
+        [3, 5, 5, 5, 5, 5, 5].map(Constraint::Length).into_iter().chain([Constraint::Min(6)]).collect::<Vec<_>>()
     } else {
         vec![
             Constraint::Length(4),

@@ -11,6 +11,7 @@ use super::text::{self, column_of, parse_f64, show, Text};
 use crate::error::{Error, Result};
 use crate::model::{MarkerTrajectory, MocapEvent, MocapRecording, SourceInfo};
 use nalgebra::Vector3;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Format name shown to users.
@@ -251,36 +252,44 @@ fn fast_rows_parallel(b: &[u8], start: usize, lead: Lead, n_markers: usize) -> O
     Some(all)
 }
 
-fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) -> Result<MocapRecording> {
-    let t: Text = text::decode(path, bytes)?;
-    let mut rec = MocapRecording {
-        source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect: Vec::new() },
-        ..Default::default()
-    };
-    let mut lines = text::LineCursor::new(&t.text);
-    let mut f: Vec<(usize, &str)> = Vec::with_capacity(64);
+/// What the header lines (`KEY<TAB>value…` before the data) state.
+#[derive(Default)]
+struct Header {
+    /// Number of header lines.
+    header_keys: usize,
+    /// `NO_OF_FRAMES` and its line.
+    n_frames_stated: Option<(usize, usize)>,
+    /// `NO_OF_MARKERS` and its line.
+    n_markers_stated: Option<(usize, usize)>,
+    /// `FREQUENCY`, Hz.
+    frequency: Option<f64>,
+    /// `MARKER_NAMES` and its line.
+    names_from_header: Option<(Vec<String>, usize)>,
+    /// `EVENT` lines: label, frame, line.
+    raw_events: Vec<(String, i64, usize)>,
+    had_types: bool,
+}
 
-    let mut header_keys = 0usize;
-    let mut n_frames_stated: Option<(usize, usize)> = None; // value, line
-    let mut n_markers_stated: Option<(usize, usize)> = None;
-    let mut frequency: Option<f64> = None;
-    let mut names_from_header: Option<(Vec<String>, usize)> = None;
-    let mut raw_events: Vec<(String, i64, usize)> = Vec::new();
-    let mut had_types = false;
-
-    // Header lines.
+/// Phase 1: the header lines. Other keys go to `metadata` as they are.
+fn parse_header<'a>(
+    path: &Path,
+    lines: &mut text::LineCursor<'a>,
+    f: &mut Vec<(usize, &'a str)>,
+    metadata: &mut BTreeMap<String, String>,
+) -> Result<Header> {
+    let mut h = Header::default();
     while let Some((ln, line)) = lines.peek() {
         if line.trim().is_empty() {
             lines.next();
             continue;
         }
-        text::split_fields(line, b'\t', &mut f);
+        text::split_fields(line, b'\t', f);
         let key = f[0].1;
         if !is_header_key(key) {
             break;
         }
         lines.next();
-        header_keys += 1;
+        h.header_keys += 1;
         let mut values: Vec<&str> = f[1..].iter().map(|x| x.1).collect();
         while values.last().is_some_and(|v| v.is_empty()) {
             values.pop();
@@ -297,11 +306,11 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
             })
         };
         match key {
-            "NO_OF_FRAMES" => n_frames_stated = Some((int_value(key)?, ln)),
-            "NO_OF_MARKERS" => n_markers_stated = Some((int_value(key)?, ln)),
+            "NO_OF_FRAMES" => h.n_frames_stated = Some((int_value(key)?, ln)),
+            "NO_OF_MARKERS" => h.n_markers_stated = Some((int_value(key)?, ln)),
             "FREQUENCY" => {
                 let v = values.first().and_then(|v| parse_f64(v)).filter(|v| v.is_finite() && *v > 0.0);
-                frequency = Some(v.ok_or_else(|| {
+                h.frequency = Some(v.ok_or_else(|| {
                     Error::parse(
                         path,
                         ln,
@@ -314,14 +323,14 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
                 })?);
             }
             "MARKER_NAMES" => {
-                names_from_header = Some((values.iter().map(|s| s.to_string()).collect(), ln));
+                h.names_from_header = Some((values.iter().map(|s| s.to_string()).collect(), ln));
             }
-            "TRAJECTORY_TYPES" => had_types = true,
+            "TRAJECTORY_TYPES" => h.had_types = true,
             "EVENT" => {
                 // EVENT <label> <frame> <time>
                 let frame = values.get(1).and_then(|v| v.parse::<i64>().ok());
                 match (values.first(), frame) {
-                    (Some(label), Some(frame)) => raw_events.push((label.to_string(), frame, ln)),
+                    (Some(label), Some(frame)) => h.raw_events.push((label.to_string(), frame, ln)),
                     _ => {
                         return Err(Error::parse(
                             path,
@@ -342,24 +351,38 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
                         format!("DATA_INCLUDED: expected `3D` marker data, found {}", show(v)),
                     ));
                 }
-                rec.metadata.insert(key.to_string(), v.to_string());
+                metadata.insert(key.to_string(), v.to_string());
             }
             _ => {
-                rec.metadata.insert(key.to_string(), values.join(" "));
+                metadata.insert(key.to_string(), values.join(" "));
             }
         }
     }
 
-    // Optional column header line `Frame Time M1 X M1 Y M1 Z …`.
-    let mut lead: Option<Lead> = None;
-    let mut names_from_columns: Option<Vec<String>> = None;
-    let mut column_line_trailing_tab = false;
+    Ok(h)
+}
+
+/// The optional column line `Frame Time M1 X M1 Y M1 Z …`.
+struct ColumnLine {
+    lead: Option<Lead>,
+    /// Marker names from the `… X` columns.
+    names: Option<Vec<String>>,
+    trailing_tab: bool,
+}
+
+/// Phase 2: the column line, if the next line is one.
+fn parse_column_line<'a>(
+    path: &Path,
+    lines: &mut text::LineCursor<'a>,
+    f: &mut Vec<(usize, &'a str)>,
+) -> Result<ColumnLine> {
+    let mut c = ColumnLine { lead: None, names: None, trailing_tab: false };
     if let Some((ln, line)) = lines.peek() {
-        text::split_fields(line, b'\t', &mut f);
+        text::split_fields(line, b'\t', f);
         let first = f[0].1;
         if first.eq_ignore_ascii_case("Frame") || first.eq_ignore_ascii_case("Time") {
             lines.next();
-            column_line_trailing_tab = line.ends_with('\t');
+            c.trailing_tab = line.ends_with('\t');
             let mut cols: Vec<&str> = f.iter().map(|x| x.1).collect();
             while cols.last().is_some_and(|c| c.is_empty()) {
                 cols.pop();
@@ -390,17 +413,22 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
                 let base = tri[0].strip_suffix(" X").unwrap_or(tri[0]);
                 names.push(base.trim().to_string());
             }
-            names_from_columns = Some(names);
-            lead = Some(l);
+            c.names = Some(names);
+            c.lead = Some(l);
         }
     }
 
-    // Marker names: options, MARKER_NAMES, the column line — or a clear error.
+    Ok(c)
+}
+
+/// Phase 3: the marker names — the caller's, `MARKER_NAMES`, the column line — or a clear error; the
+/// three must agree where several are given.
+fn marker_names(path: &Path, opts: &QtmOptions, h: &Header, c: &ColumnLine) -> Result<Vec<String>> {
     let names: Vec<String> = if let Some(n) = &opts.marker_names {
         n.clone()
-    } else if let Some((n, _)) = &names_from_header {
+    } else if let Some((n, _)) = &h.names_from_header {
         n.clone()
-    } else if let Some(n) = &names_from_columns {
+    } else if let Some(n) = &c.names {
         n.clone()
     } else {
         return Err(Error::parse(
@@ -417,12 +445,12 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
     if names.is_empty() {
         return Err(Error::parse(
             path,
-            names_from_header.as_ref().map(|x| x.1).unwrap_or(1),
+            h.names_from_header.as_ref().map(|x| x.1).unwrap_or(1),
             1,
             "MARKER_NAMES: expected at least one marker name",
         ));
     }
-    if let (Some((k, ln)), Some((hn, _))) = (n_markers_stated, &names_from_header) {
+    if let (Some((k, ln)), Some((hn, _))) = (h.n_markers_stated, &h.names_from_header) {
         if k != hn.len() {
             return Err(Error::parse(
                 path,
@@ -432,7 +460,7 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
             ));
         }
     }
-    if let Some(cn) = &names_from_columns {
+    if let Some(cn) = &c.names {
         if cn.len() != names.len() {
             return Err(Error::parse(
                 path,
@@ -442,12 +470,39 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
             ));
         }
     }
-    let n_markers = names.len();
-    let rate_given = opts.rate_hz.or(frequency);
+    Ok(names)
+}
 
-    // Data rows. Reserve for the stated frame count, but never more rows than the text could hold (a header
-    // may lie).
-    let reserve = n_frames_stated.map_or(0, |(k, _)| k).min(t.text.len() / (3 * n_markers) + 1);
+/// The data rows: frame numbers, the file's times (with a Time column), positions per marker (m, lab frame).
+struct Rows {
+    frames: Vec<i64>,
+    file_times: Vec<f64>,
+    positions: Vec<Vec<Option<Vector3<f64>>>>,
+    missing_points: usize,
+    first_data_line: Option<usize>,
+    /// Line of a last row cut short (dropped).
+    cut_last_row: Option<usize>,
+    /// How the rows start (from the column line, or inferred from the first row).
+    lead: Option<Lead>,
+}
+
+/// Phase 4: the data rows. Reserves for the stated frame count, but never more rows than the text could
+/// hold (a header may lie). Files of plain rows only (the usual export) are read in line-aligned chunks in
+/// parallel when `allow_fast`; anything else goes row by row, with the same result.
+#[allow(clippy::too_many_arguments)]
+fn read_rows<'a>(
+    path: &Path,
+    text_all: &'a str,
+    lines: &mut text::LineCursor<'a>,
+    f: &mut Vec<(usize, &'a str)>,
+    opts: &QtmOptions,
+    names: &[String],
+    mut lead: Option<Lead>,
+    n_frames_stated: Option<usize>,
+    allow_fast: bool,
+) -> Result<Rows> {
+    let n_markers = names.len();
+    let reserve = n_frames_stated.unwrap_or(0).min(text_all.len() / (3 * n_markers) + 1);
     let mut positions: Vec<Vec<Option<Vector3<f64>>>> = (0..n_markers).map(|_| Vec::with_capacity(reserve)).collect();
     let mut frames: Vec<i64> = Vec::with_capacity(reserve);
     let mut file_times: Vec<f64> = Vec::with_capacity(if lead == Some(Lead::FrameTime) { reserve } else { 0 });
@@ -455,9 +510,7 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
     let mut missing_points = 0usize;
     let mut row = FastRow { frame: 0, time_s: 0.0, mm: Vec::with_capacity(3 * n_markers) };
     let mut cut_last_row: Option<usize> = None; // line of a last row cut short, dropped
-    let bytes = t.text.as_bytes();
-    // Files of plain rows only (the usual export) are read in line-aligned chunks in parallel; anything else
-    // goes row by row below, with the same result.
+    let bytes = text_all.as_bytes();
     if let (Some(l @ (Lead::Frame | Lead::FrameTime)), true) = (lead, allow_fast) {
         if let Some(par) = fast_rows_parallel(bytes, lines.pos(), l, n_markers) {
             first_data_line = Some(lines.line_number() + 1);
@@ -494,7 +547,7 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
         if line.trim().is_empty() {
             continue;
         }
-        text::split_fields(line, b'\t', &mut f);
+        text::split_fields(line, b'\t', f);
         let l = match lead {
             Some(l) => l,
             None => {
@@ -527,7 +580,7 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
         };
         first_data_line.get_or_insert(ln);
         let want = l.width() + 3 * n_markers;
-        if f.len() < want && !opts.strict && t.text[lines.pos()..].trim().is_empty() {
+        if f.len() < want && !opts.strict && text_all[lines.pos()..].trim().is_empty() {
             // The last line of an export cut short (the writer stopped mid-row): keep the complete rows.
             cut_last_row = Some(ln);
             break;
@@ -633,11 +686,24 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
         }
     }
 
-    let n = frames.len();
+    Ok(Rows { frames, file_times, positions, missing_points, first_data_line, cut_last_row, lead })
+}
+
+/// Phase 5: `n` rows against `NO_OF_FRAMES`. An export cut short is read with a loud warning in `rec`
+/// (`warning.truncated`, a dialect note); `strict` refuses it; more rows than stated is an edited file.
+fn check_frame_count(
+    path: &Path,
+    h: &Header,
+    n: usize,
+    cut_last_row: Option<usize>,
+    opts: &QtmOptions,
+    rate_given: Option<f64>,
+    rec: &mut MocapRecording,
+) -> Result<()> {
     if n == 0 {
         return Err(Error::parse(
             path,
-            header_keys.max(1),
+            h.header_keys.max(1),
             1,
             "header but no data rows: expected one row of marker positions per frame",
         ));
@@ -645,7 +711,7 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
     // An export cut short: NO_OF_FRAMES above the rows present (or a last row cut in the middle). Read what is
     // there and say so loudly; `strict` refuses. More rows than NO_OF_FRAMES says is an edited file: an error.
     let mut truncated = Vec::new();
-    if let Some((k, ln)) = n_frames_stated {
+    if let Some((k, ln)) = h.n_frames_stated {
         if k < n || (k > n && opts.strict) {
             return Err(Error::parse(
                 path,
@@ -677,14 +743,26 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
         rec.metadata.insert("warning.truncated".into(), truncated.join("; "));
         rec.source.dialect.push("cut short (see warning.truncated)".into());
     }
-    let rate = match rate_given {
+    Ok(())
+}
+
+/// Phase 6: the frame rate, Hz: the caller's, `FREQUENCY`, or the median step of the Time column.
+fn frame_rate(
+    path: &Path,
+    rate_given: Option<f64>,
+    file_times: &[f64],
+    first_data_line: Option<usize>,
+    opts: &QtmOptions,
+    metadata: &mut BTreeMap<String, String>,
+) -> Result<f64> {
+    Ok(match rate_given {
         Some(r) if r.is_finite() && r > 0.0 => r,
         Some(r) => return Err(Error::parse(path, 1, 1, format!("rate must be a positive number of Hz, got {r}"))),
         None => {
             let dts: Vec<f64> = file_times.windows(2).map(|w| w[1] - w[0]).collect();
             match text::median(&dts) {
                 Some(dt) if dt > 0.0 => {
-                    rec.metadata.insert("rate_source".into(), "median step of the Time column".into());
+                    metadata.insert("rate_source".into(), "median step of the Time column".into());
                     1.0 / dt
                 }
                 _ => {
@@ -708,18 +786,52 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
                 }
             }
         }
-    };
+    })
+}
 
+/// Parse QTM TSV text in phases: header lines, the column line, the marker names, the data rows, the frame
+/// count, the frame rate, then the recording. `allow_fast` lets phase 4 take the fast paths (tests compare
+/// both ways).
+fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) -> Result<MocapRecording> {
+    let t: Text = text::decode(path, bytes)?;
+    let mut rec = MocapRecording {
+        source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect: Vec::new() },
+        ..Default::default()
+    };
+    let mut lines = text::LineCursor::new(&t.text);
+    let mut f: Vec<(usize, &str)> = Vec::with_capacity(64);
+    let h = parse_header(path, &mut lines, &mut f, &mut rec.metadata)?;
+    let c = parse_column_line(path, &mut lines, &mut f)?;
+    let names = marker_names(path, opts, &h, &c)?;
+    let rate_given = opts.rate_hz.or(h.frequency);
+    let rows = read_rows(
+        path,
+        &t.text,
+        &mut lines,
+        &mut f,
+        opts,
+        &names,
+        c.lead,
+        h.n_frames_stated.map(|(k, _)| k),
+        allow_fast,
+    )?;
+    check_frame_count(path, &h, rows.frames.len(), rows.cut_last_row, opts, rate_given, &mut rec)?;
+    let rate = frame_rate(path, rate_given, &rows.file_times, rows.first_data_line, opts, &mut rec.metadata)?;
     rec.rate_hz = rate;
     // QTM's clock is (Frame − 1)/FREQUENCY; times here count from the first frame of the data (the same for
     // the usual export that starts at frame 1), the absolute start is kept in the metadata.
+    let frames = &rows.frames;
     let first_frame = frames[0];
     rec.time_s = frames.iter().map(|&fr| fr.saturating_sub(first_frame) as f64 / rate).collect();
     rec.metadata.insert("first_frame".into(), first_frame.to_string());
     rec.metadata.insert("start_time_s".into(), ((first_frame as f64 - 1.0) / rate).to_string());
-    rec.markers =
-        names.into_iter().zip(positions).map(|(name, positions_m)| MarkerTrajectory { name, positions_m }).collect();
-    rec.events = raw_events
+    rec.markers = names
+        .into_iter()
+        .zip(rows.positions)
+        .map(|(name, positions_m)| MarkerTrajectory { name, positions_m })
+        .collect();
+    rec.events = h
+        .raw_events
         .into_iter()
         .map(|(label, frame, _)| MocapEvent {
             label,
@@ -727,26 +839,26 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
             frame: Some(frame),
         })
         .collect();
-    rec.metadata.insert("missing_points".into(), missing_points.to_string());
+    rec.metadata.insert("missing_points".into(), rows.missing_points.to_string());
     let d = &mut rec.source.dialect;
-    if header_keys > 0 {
-        d.push(format!("QTM header: {header_keys} line(s)"));
+    if h.header_keys > 0 {
+        d.push(format!("QTM header: {} line(s)", h.header_keys));
     } else {
         d.push("no QTM header (marker names given by the caller)".into());
     }
     if !rec.events.is_empty() {
         d.push(format!("{} EVENT line(s)", rec.events.len()));
     }
-    if had_types {
+    if h.had_types {
         d.push("TRAJECTORY_TYPES line".into());
     }
-    match lead {
+    match rows.lead {
         Some(Lead::FrameTime) => d.push("Frame and Time columns".into()),
         Some(Lead::Frame) => d.push("Frame column, no Time column".into()),
         _ => d.push("no Frame/Time columns (frame = row number)".into()),
     }
-    if names_from_columns.is_some() {
-        d.push(if column_line_trailing_tab { "column line with trailing TAB".into() } else { "column line".into() });
+    if c.names.is_some() {
+        d.push(if c.trailing_tab { "column line with trailing TAB".into() } else { "column line".into() });
     }
     d.push(if t.crlf { "CRLF line endings".into() } else { "LF line endings".into() });
     if t.had_bom {

@@ -474,7 +474,7 @@ pub fn recording_inputs(path: &Path, recording: ImuRecording, side: Side, params
         return raw_inputs(path, recording, side, params);
     }
     let signals = signal::inertial::from_recording(&recording)?;
-    signals_inputs(path, recording, signals, side, params)
+    signals_inputs(path, recording, signals, side, params, 0.0)
 }
 
 /// A single-file analysis result (no participant, trial named after the file).
@@ -510,20 +510,35 @@ pub fn analyze_signals(
     side: Side,
     params: &Params,
 ) -> Result<TrialAnalysis> {
+    analyze_signals_with_fixture_yaw(path, recording, signals, side, params, 0.0)
+}
+
+/// As [`analyze_signals`], with the fixture's yaw offset (degrees about the foot's vertical) that the
+/// fixture calibration of a file without calibration trials uses (the workbench's single-file control;
+/// a session's comes from `session.toml`). The warning naming the calibration says which yaw was used.
+pub fn analyze_signals_with_fixture_yaw(
+    path: &Path,
+    recording: ImuRecording,
+    signals: InertialSignals,
+    side: Side,
+    params: &Params,
+    fixture_yaw_deg: f64,
+) -> Result<TrialAnalysis> {
     let TrialInputs { recording, signals, sensor_to_foot: cal, mut warnings, .. } =
-        signals_inputs(path, recording, signals, side, params)?;
+        signals_inputs(path, recording, signals, side, params, fixture_yaw_deg)?;
     let estimate = estimate::run(&signals, &cal, side, params)?;
     warnings.extend(estimate::plausibility::check(&estimate, params));
     Ok(single_file_analysis(path, recording, signals, estimate, side, warnings, params))
 }
 
-/// The inputs of [`analyze_signals`].
+/// The inputs of [`analyze_signals_with_fixture_yaw`].
 fn signals_inputs(
     path: &Path,
     recording: ImuRecording,
     signals: InertialSignals,
     side: Side,
     params: &Params,
+    fixture_yaw_deg: f64,
 ) -> Result<TrialInputs> {
     let mut warnings = io::reader_warnings(&recording.source, &recording.metadata);
     warnings.extend(signal::inertial::derived_inputs(&recording));
@@ -539,17 +554,28 @@ fn signals_inputs(
             single_file_walking(params.calibration, &signals, side, params, &mut warnings)?
         }
         CalibrationMode::Fixture => {
-            let (cal, [t0, t1]) = crate::orientation::still_fixture_calibration(&signals, params, LEVEL_STILL_S, 0.0)
-                .map_err(|e| {
-                Error::Other(format!("{}: {e}; use --calibration none or a session manifest", path.display()))
-            })?;
+            let (cal, [t0, t1]) =
+                crate::orientation::still_fixture_calibration(&signals, params, LEVEL_STILL_S, fixture_yaw_deg)
+                    .map_err(|e| {
+                        Error::Other(format!("{}: {e}; use --calibration none or a session manifest", path.display()))
+                    })?;
             warnings.push(format!(
-                "no calibration trials: fixture calibration (yaw 0) from the still period {t0:.2}–{t1:.2} s"
+                "no calibration trials: fixture calibration (yaw {}) from the still period {t0:.2}–{t1:.2} s",
+                fmt_yaw(fixture_yaw_deg)
             ));
             cal
         }
     };
     Ok(TrialInputs { recording, signals, sensor_to_foot: cal, side, params: params.clone(), warnings })
+}
+
+/// A yaw in the calibration warnings: `0` as before, else with one decimal and the unit.
+fn fmt_yaw(yaw_deg: f64) -> String {
+    if yaw_deg == 0.0 {
+        "0".into()
+    } else {
+        format!("{yaw_deg:.1}°")
+    }
 }
 
 /// The walking calibration of a single file (no calibration trials), with the warnings that say so:

@@ -185,12 +185,15 @@ fn every_view_exports_as_svg_and_png_with_params() {
 fn a_simulated_cohort_opens_with_tree_optical_reference_and_table() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path().join("cohort");
-    let st = std::process::Command::new(env!("CARGO_BIN_EXE_fpalab"))
-        .args(["simulate", "--participants", "1", "--protocol", "short", "--seed", "3"])
-        .arg(&root)
-        .output()
-        .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    // What `fpalab simulate --participants 1 --protocol short --seed 3` writes (the library call: this
+    // test needs no `cli` feature).
+    let cfg = fpalab::simulate::SimConfig {
+        participants: 1,
+        seed: 3,
+        protocol: fpalab::simulate::Protocol::Short,
+        ..Default::default()
+    };
+    fpalab::simulate::write_cohort(&root, &cfg, false, &|| {}).unwrap();
     let mut app = Workbench::new(Persisted::default());
     app.open(load::Request::Path(root.clone()));
     app.wait_for_background();
@@ -200,11 +203,23 @@ fn a_simulated_cohort_opens_with_tree_optical_reference_and_table() {
     assert!(reference.is_some_and(|r| r.iter().any(|s| s.fpa_deg.is_some())), "optical FPA from validate_session");
     let v = app.core.stats.validation.clone().expect("validate_session ran in the background");
     assert!(!v.steps.is_empty());
-    // Table 10.1 rows come from validate::summary over the strides it keeps. (At the time of writing the
-    // simulator's walkway and the validation's turn/walkway exclusion leave no straight stride in the short
-    // protocol, also in `fpalab validate`; the view then says so.)
-    let used = v.steps.iter().filter(|s| s.excluded.is_empty()).count();
-    assert_eq!(app.core.stats.summary.is_empty(), used == 0);
+    // The background's Table 10.1 rows are those `fpalab validate` gives for the cohort (the same
+    // calibrations), row for row.
+    let cli = fpalab::validate::validate_cohort(
+        &fpalab::io::load_cohort(&root).unwrap(),
+        &fpalab::validate::DEFAULT_CALIBRATIONS,
+        &app.core.state.params,
+        &|| {},
+    )
+    .unwrap();
+    let key = |r: &fpalab::validate::summary::SummaryRow| {
+        (r.calibration.clone(), r.method.clone(), r.condition.clone(), r.n_steps, r.mean_diff_deg, r.rmse_deg)
+    };
+    let ours: Vec<_> = app.core.stats.summary.iter().map(key).collect();
+    let theirs: Vec<_> = cli.summary.iter().map(key).collect();
+    assert_eq!(ours, theirs);
+    let used = v.steps.iter().filter(|s| s.is_straight()).count();
+    assert_eq!(ours.is_empty(), used == 0, "rows exactly when a stride is used");
     let refs = app.core.state.dataset.as_ref().unwrap().reference.clone().unwrap();
     assert!(refs.iter().any(|r| r.excluded.is_some()), "exclusion reasons reach the per-step view");
     assert_eq!(app.core.state.recent.first(), Some(&root));
@@ -214,7 +229,7 @@ fn a_simulated_cohort_opens_with_tree_optical_reference_and_table() {
     h.get_by_label_contains("P01");
     h.get_by_label("Statistics").click();
     guicommon::settle(&mut h);
-    h.get_by_label_contains("Every calibration mode");
+    h.get_by_label_contains("The whole session, every calibration");
     h.get_by_label("Per-step FPA").click();
     guicommon::settle(&mut h);
     h.get_by_label_contains("excluded or flagged (grey");
@@ -248,7 +263,10 @@ fn a_raw_imu_file_opens_like_any_other() {
     let mut h = guicommon::harness(app);
     guicommon::settle(&mut h);
     let shown = |label: &str| h.get_by_role_and_label(Role::ComboBox, label).value();
-    assert_eq!(shown("calibration").as_deref(), Some("dynamic (fixture used: no calibration trials)"));
+    assert_eq!(shown("calibration").as_deref(), Some("dynamic (walking used: no calibration trials)"));
+    // … and that is what ran: the estimator's warning names the walking calibration.
+    let w = &h.state().core.state.results.warnings;
+    assert!(w.iter().any(|w| w.contains("using the walking calibration")), "{w:?}");
     assert_eq!(shown("side"), Some(format!("from file ({side})")));
 }
 

@@ -252,7 +252,7 @@ impl Workbench {
             View::Steps => views::steps_ui(ui, &self.core.state, out),
             View::Inspector => views::inspector_ui(ui, &self.core.state, out),
             View::Trajectories => traj3d::traj3d_ui(ui, &self.core.state, &mut self.view3d, out),
-            View::Drift => stats::drift_ui(ui, &self.core.state),
+            View::Drift => stats::drift_ui(ui, &self.core.state, out),
             View::Statistics => {
                 egui::ScrollArea::both()
                     .id_salt("stats_cell")
@@ -577,16 +577,27 @@ impl Workbench {
                 ui.label(format!("loading {}", job.what));
             }
             // A slot of fixed width for the background state, so nothing after it moves when it changes.
-            let busy = self.core.stats.job.is_some();
-            let slot = egui::vec2(120.0, ui.spacing().interact_size.y);
+            let fresh = self.core.stats.freshness(&self.core.state);
+            let slot = egui::vec2(130.0, ui.spacing().interact_size.y);
             ui.allocate_ui_with_layout(slot, egui::Layout::left_to_right(egui::Align::Center), |ui| {
                 ui.set_min_size(slot);
-                if busy {
-                    ui.spinner();
-                    ui.label(egui::RichText::new("recomputing").color(ui.visuals().warn_fg_color))
-                        .on_hover_text("validation against mocap is running in the background");
-                } else {
-                    ui.weak("up to date").on_hover_text("the background validation matches these parameters");
+                match fresh {
+                    stats::Freshness::Recomputing => {
+                        ui.spinner();
+                        ui.label(egui::RichText::new("recomputing").color(ui.visuals().warn_fg_color))
+                            .on_hover_text("validation against mocap is running in the background");
+                    }
+                    stats::Freshness::LastValid => {
+                        ui.label(egui::RichText::new("last valid results").color(ui.visuals().error_fg_color))
+                            .on_hover_text(format!(
+                                "the parameters are invalid: nothing is recomputed; the statistics are those of \
+                                 parameters {}",
+                                self.core.stats.params_hash
+                            ));
+                    }
+                    stats::Freshness::Current => {
+                        ui.weak("up to date").on_hover_text("the background validation matches these parameters");
+                    }
                 }
             });
             ui.separator();
@@ -694,6 +705,9 @@ impl Workbench {
             }
             Source::Single(p) => {
                 ui.label(egui::RichText::new(p.display().to_string()).strong());
+                if let Some(r) = self.sensor_picker_ui(ui, p) {
+                    req = Some(r);
+                }
             }
             Source::Session(s) => {
                 ui.strong(format!("Session {} ({} foot)", s.participant, s.side.as_str()));
@@ -711,6 +725,46 @@ impl Workbench {
         if let Some(r) = req {
             self.open(r);
         }
+    }
+
+    /// The sensor of a Movella DOT Server file that holds several: which one is shown, and the others to
+    /// switch to (nothing is loaded until one is chosen).
+    fn sensor_picker_ui(&self, ui: &mut egui::Ui, path: &Path) -> Option<load::Request> {
+        let s = &self.core.state;
+        if s.imu_sensors.is_empty() {
+            return None;
+        }
+        let mut req = None;
+        ui.horizontal(|ui| {
+            let lbl = ui.label("sensor");
+            let same = |a: &str| s.imu_sensor.as_deref().is_some_and(|b| crate::io::dot_server::same_address(a, b));
+            let shown = s.imu_sensor.clone().unwrap_or_else(|| format!("choose one of {}…", s.imu_sensors.len()));
+            egui::ComboBox::from_id_salt("imu_sensor")
+                .selected_text(shown)
+                .show_ui(ui, |ui| {
+                    for x in &s.imu_sensors {
+                        let text = format!(
+                            "{} · {} rows · {:.0} Hz · {:.0} s{}",
+                            x.address,
+                            x.rows,
+                            x.rate_hz,
+                            x.duration_s,
+                            if x.gaps > 0 { format!(" · {} gaps", x.gaps) } else { String::new() }
+                        );
+                        if ui.selectable_label(same(&x.address), text).clicked() && !same(&x.address) {
+                            req =
+                                Some(load::Request::ImuSensor { path: path.to_path_buf(), sensor: x.address.clone() });
+                        }
+                    }
+                })
+                .response
+                .labelled_by(lbl.id)
+                .on_hover_text("this Movella DOT Server file holds several sensors (`--sensor` on the command line)");
+        });
+        if s.imu_sensor.is_none() {
+            ui.weak(format!("{} sensors in this file: choose the one to analyse", s.imu_sensors.len()));
+        }
+        req
     }
 
     fn params_file_ui(&mut self, ui: &mut egui::Ui, out: &mut Vec<Command>) {

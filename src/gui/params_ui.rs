@@ -3,7 +3,7 @@
 use super::param_spec::{section, SPECS};
 use super::state::{self, AppState, Command};
 use crate::model::Side;
-use crate::params::{CalibrationMode, Method, OrientationSource, ParamError, Params};
+use crate::params::{CalibrationMode, HeadingReference, Method, OrientationSource, ParamError, Params, PRESETS};
 
 /// Draw the panel; edits come back as commands.
 pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
@@ -27,15 +27,31 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     let error_of = |key: &str| errors.iter().find(|e| e.field == key);
 
     egui::Grid::new("params_top").num_columns(3).striped(true).show(ui, |ui| {
+        // A named parameter set (`--params NAME`): what the current set is, and a menu to apply one.
+        let lbl = ui.label("parameter set").on_hover_text(
+            "heijs2023: the thesis; tan2021: Tan et al. 2021 (Hanning 0.29 s, search from 56 %, smoothing 0.8); \
+             fpalab: lever-arm corrected trajectory and PDP. Applying one keeps the calibration, method, \
+             orientation source and validation settings.",
+        );
+        let current = s.params.preset_name().unwrap_or("custom");
+        egui::ComboBox::from_id_salt("preset")
+            .selected_text(current)
+            .show_ui(ui, |ui| {
+                for name in PRESETS {
+                    if ui.selectable_label(current == name, name).clicked() && current != name {
+                        out.push(Command::ApplyPreset(name.to_string()));
+                    }
+                }
+            })
+            .response
+            .labelled_by(lbl.id);
+        ui.label("");
+        ui.end_row();
+
         let lbl = ui.label("calibration");
-        // Without calibration trials (a single file, the demo) the library levels the sensor from a still
-        // period with yaw 0 for fixture and dynamic alike, and cannot do optical: say what is used.
-        let single = s.dataset.as_ref().is_some_and(|d| d.calibration.is_none());
-        let used = |m: CalibrationMode| match (single, m) {
-            (true, CalibrationMode::Dynamic) => format!("{} (fixture used: no calibration trials)", m.as_str()),
-            (true, CalibrationMode::Optical) => format!("{} (not possible: no mocap)", m.as_str()),
-            _ => m.as_str().to_string(),
-        };
+        // What each mode runs as on what is open (a single file has no calibration trials: dynamic runs the
+        // walking calibration, optical is impossible; a session may lack some trials).
+        let used = |m: CalibrationMode| state::calibration_used(s, m);
         egui::ComboBox::from_id_salt("calibration")
             .selected_text(used(p.calibration))
             .show_ui(ui, |ui| {
@@ -47,6 +63,48 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
             .labelled_by(lbl.id);
         reset_button(ui, p.calibration == d.calibration, "calibration", d.calibration.as_str(), out);
         ui.end_row();
+
+        // The fixture's yaw offset: set here for a single file, from session.toml for a session.
+        if let Some(ds) = &s.dataset {
+            let lbl = ui.label("fixture yaw").on_hover_text(
+                "yaw of the sensor in the fixture about the foot's vertical, degrees: the fixture calibration's \
+                 only angle besides the tilt",
+            );
+            match &ds.calibration {
+                None => {
+                    let mut yaw = s.fixture_yaw_deg;
+                    let r = ui
+                        .horizontal(|ui| {
+                            let r = number_field(ui, "fixture_yaw_deg", &mut yaw, 0.5, false, false);
+                            ui.label("deg");
+                            r
+                        })
+                        .inner
+                        .labelled_by(lbl.id)
+                        .on_hover_text(
+                            "used by the fixture calibration of this file (no calibration trials); \
+                             type a value and press Enter",
+                        );
+                    if r.changed() && yaw != s.fixture_yaw_deg {
+                        out.push(Command::SetFixtureYaw(yaw));
+                    }
+                    if ui
+                        .add_enabled(s.fixture_yaw_deg != 0.0, egui::Button::new("reset").small())
+                        .on_hover_text("reset to 0°")
+                        .clicked()
+                    {
+                        out.push(Command::SetFixtureYaw(0.0));
+                    }
+                }
+                Some(data) => {
+                    ui.label(format!("{:.1}° (session.toml)", data.fixture_yaw_offset_deg))
+                        .labelled_by(lbl.id)
+                        .on_hover_text("set in the session's [calibration] fixture_yaw_offset_deg");
+                    ui.label("");
+                }
+            }
+            ui.end_row();
+        }
 
         let lbl = ui.label("method");
         egui::ComboBox::from_id_salt("method")
@@ -64,6 +122,42 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         ui.label("heading reset");
         ui.checkbox(&mut p.heading_reset, "at every stride start");
         reset_button(ui, p.heading_reset == d.heading_reset, "heading_reset", "on", out);
+        ui.end_row();
+
+        let lbl = ui.label("heading reference");
+        let href = |h: HeadingReference| match h {
+            HeadingReference::Midpoint => "midpoint",
+            HeadingReference::StanceMean => "stance-mean",
+        };
+        egui::ComboBox::from_id_salt("heading_reference")
+            .selected_text(href(p.heading_reference))
+            .show_ui(ui, |ui| {
+                for h in [HeadingReference::Midpoint, HeadingReference::StanceMean] {
+                    ui.selectable_value(&mut p.heading_reference, h, href(h));
+                }
+            })
+            .response
+            .labelled_by(lbl.id)
+            .on_hover_text("the foot heading at the mid-stance midpoint (thesis) or its mean over the stance");
+        reset_button(ui, p.heading_reference == d.heading_reference, "heading_reference", "midpoint", out);
+        ui.end_row();
+
+        ui.label("corrected PDP").on_hover_text(
+            "carry the acceleration to the metatarsal heads before the peak deceleration search (docs/accuracy.md)",
+        );
+        ui.checkbox(&mut p.pdp.lever_arm_correction, "at the metatarsal heads");
+        reset_button(
+            ui,
+            p.pdp.lever_arm_correction == d.pdp.lever_arm_correction,
+            "pdp.lever_arm_correction",
+            "off",
+            out,
+        );
+        ui.end_row();
+
+        ui.label("turn flags").on_hover_text("flag strides in or next to a turn from the IMU alone (estimate::turns)");
+        ui.checkbox(&mut p.turns.detect, "from the IMU");
+        reset_button(ui, p.turns.detect == d.turns.detect, "turns.detect", "on", out);
         ui.end_row();
 
         ui.label("stance recovery").on_hover_text(

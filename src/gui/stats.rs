@@ -1,41 +1,82 @@
-//! Statistics (Table 10.1 rows) and drift-curve views. The rows for every calibration mode are computed
-//! in the background by the core ([`crate::workbench::background`]); the current mode's rows update within
-//! the frame. Every number comes from `validate::summary` and `validate::drift` (through
-//! [`crate::workbench::derived`]); this file only draws them.
+//! Statistics (Table 10.1) and drift-curve views. The rows for every calibration mode are computed in the
+//! background by the core ([`crate::workbench::background`]); the current mode's rows update within the
+//! frame. Every number comes from `validate::summary`, `validate::table` (the cells `stats.txt` prints)
+//! and `validate::drift` (through [`crate::workbench::derived`]); this file only draws them.
 
-use super::state::AppState;
+use super::state::{AppState, Command};
 use super::views;
 use crate::validate::summary::SummaryRow;
-pub use crate::workbench::background::{Background, StatsCache, StatsJob};
+use crate::validate::table::{self, Table101Block};
+pub use crate::workbench::background::{Background, Freshness, StatsCache, StatsJob};
 use crate::workbench::derived;
 use egui_plot::{Line, Plot, Points};
 
-/// Statistics view: the Table 10.1 rows of what is loaded.
+/// Statistics view: the Table 10.1 rows of what is loaded (this trial live, then the session or every
+/// calibration mode from the background), or the IMU-only figures when there is no optical reference.
 pub fn stats_ui(ui: &mut egui::Ui, s: &AppState, cache: &StatsCache) {
     let Some(e) = s.results.estimate.clone() else { return views::empty_ui(ui, s) };
     let live = derived::live_summary(s, &e);
-    ui.heading("Table 10.1 — IMU vs optical FPA (degrees)");
-    if live.is_empty() {
-        ui.label("No optical reference for this trial: load a session with mocap (or the demo) to see the rows.");
+    let fresh = cache.freshness(s);
+    if fresh == Freshness::LastValid {
+        let last = if cache.params_hash.is_empty() { "none yet".to_string() } else { cache.params_hash.clone() };
+        ui.colored_label(
+            ui.visuals().error_fg_color,
+            format!(
+                "Invalid parameters: nothing was recomputed. The tables show the last valid results \
+                 (parameters {last}; live rows: {}).",
+                s.results.params_hash
+            ),
+        );
     }
-    match views::pinned_estimate(s) {
-        None => {
-            ui.label(format!("Current calibration ({}), updated live:", s.params.calibration.as_str()));
-            table_ui(ui, "stats_live", &[("", &live)]);
+    ui.heading("Table 10.1 — IMU vs optical FPA (degrees)");
+    let has_ref = s.dataset.as_ref().is_some_and(|d| d.reference.is_some());
+    let pinned = views::pinned_estimate(s).map(|ea| derived::live_summary(s, &ea));
+    if live.is_empty() && pinned.as_ref().is_none_or(|a| a.is_empty()) {
+        let has_session = s.dataset.as_ref().is_some_and(|d| d.session.is_some());
+        let why = if has_ref {
+            "This trial has an optical reference, but no stride is used (see the exclusions in the per-step view)."
+        } else if has_session && cache.is_stale(s) {
+            "The optical reference of this trial is being computed (validation against mocap in the background)."
+        } else if has_session {
+            "This trial has no optical reference (no mocap, or it could not be synchronised)."
+        } else {
+            "No optical reference for this file: IMU-only figures below. Open a session with mocap (or the demo) \
+             for the Table 10.1 rows."
+        };
+        ui.label(why);
+        imu_only_ui(ui, s, &e);
+    } else {
+        match pinned {
+            None => {
+                ui.label(format!("This trial, {} calibration, updated live:", s.params.calibration.as_str()));
+                table101_ui(ui, "stats_live", &[("", table::table_10_1(&live))]);
+            }
+            Some(rows_a) => {
+                ui.label("This trial, A (pinned) and B (current parameters), updated live:");
+                table101_ui(ui, "stats_live", &[("A", table::table_10_1(&rows_a)), ("B", table::table_10_1(&live))]);
+            }
         }
-        Some(ea) => {
-            let rows_a = derived::live_summary(s, &ea);
-            ui.label("A (pinned) and B (current parameters), updated live:");
-            table_ui(ui, "stats_live", &[("A", &rows_a), ("B", &live)]);
+        if s.reference_pending {
+            ui.weak("The optical strides are from the last validation; the new one is running.");
         }
     }
     ui.add_space(10.0);
-    let stale = cache.is_stale(s);
     ui.horizontal(|ui| {
-        ui.label("Every calibration mode (background):");
-        if stale {
-            ui.spinner();
-            ui.label("recomputing");
+        let what = if cache.summary.is_empty() {
+            "Every calibration mode (background):"
+        } else {
+            "The whole session, every calibration (background, as `fpalab validate` computes it):"
+        };
+        ui.strong(what);
+        match fresh {
+            Freshness::Recomputing => {
+                ui.spinner();
+                ui.label("recomputing");
+            }
+            Freshness::LastValid => {
+                ui.colored_label(ui.visuals().warn_fg_color, "last valid results");
+            }
+            Freshness::Current => {}
         }
     });
     if let Some(e) = &cache.error {
@@ -47,19 +88,73 @@ pub fn stats_ui(ui: &mut egui::Ui, s: &AppState, cache: &StatsCache) {
             ui.colored_label(ui.visuals().warn_fg_color, format!("⚠ {w}"));
         }
     }
-    if cache.summary.is_empty() {
-        table_ui(ui, "stats_all", &[("", &cache.rows)]);
+    let rows: &[SummaryRow] = if cache.summary.is_empty() { &cache.rows } else { &cache.summary };
+    if rows.is_empty() {
+        ui.weak("no rows: no straight stride with an optical FPA");
     } else {
-        library_table_ui(ui, &cache.summary);
+        table101_ui(ui, "stats_all", &[("", table::table_10_1(rows))]);
+        agreement_ui(ui, rows);
     }
+    ui.add_space(6.0);
+    ui.weak(table::CONDITION_NOTE);
+    ui.weak(
+        "Strides are counted as `fpalab validate` counts them: straight strides with an optical FPA; of the \
+         estimator's flags only across-gap and invalid samples exclude (the per-step view greys every flagged \
+         stride). p: paired t-test over strides, bold below 0.05. SD beside the mean difference: over strides; \
+         SD of MAE and RMSE: over trials.",
+    );
 }
 
-/// The session's Table 10.1 rows from `validate::summary` (every trial, calibration, method).
-fn library_table_ui(ui: &mut egui::Ui, rows: &[SummaryRow]) {
-    let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.3}"));
-    egui::ScrollArea::vertical().id_salt("summary_scroll").show(ui, |ui| {
-        egui::Grid::new("stats_lib").striped(true).num_columns(10).show(ui, |ui| {
-            for h in ["calibration", "method", "condition", "steps", "mean diff", "SD", "MAE", "RMSE", "R²", "LoA"] {
+/// Table 10.1 blocks of one or more parameter sets (the "set" column appears when a set is named).
+/// The cells are `validate::table`'s, the text `stats.txt` prints.
+fn table101_ui(ui: &mut egui::Ui, id: &str, sets: &[(&str, Vec<Table101Block>)]) {
+    let named = sets.iter().any(|(n, _)| !n.is_empty());
+    let mut cals: Vec<String> = sets.iter().flat_map(|(_, b)| b.iter().map(|b| b.calibration.clone())).collect();
+    cals.dedup();
+    let mut seen = std::collections::HashSet::new();
+    cals.retain(|c| seen.insert(c.clone()));
+    egui::Grid::new(id).striped(true).num_columns(10 + named as usize).show(ui, |ui| {
+        for cal in &cals {
+            let heading = sets.iter().flat_map(|(_, b)| b.iter()).find(|b| &b.calibration == cal).map(|b| b.heading());
+            ui.strong(heading.unwrap_or_default());
+            ui.end_row();
+            if named {
+                ui.strong("set");
+            }
+            for h in table::COLUMNS.iter().chain(&["p"]) {
+                ui.strong(*h);
+            }
+            ui.end_row();
+            for (set, block) in
+                sets.iter().flat_map(|(n, b)| b.iter().filter(|b| &b.calibration == cal).map(move |b| (*n, b)))
+            {
+                for r in &block.rows {
+                    if named {
+                        ui.strong(set);
+                    }
+                    let cells = r.cells();
+                    for c in &cells[..9] {
+                        ui.label(c);
+                    }
+                    let p = egui::RichText::new(&cells[9]);
+                    if r.significant() {
+                        ui.label(p.strong()).on_hover_text("significant difference (p < 0.05)");
+                    } else {
+                        ui.label(p);
+                    }
+                    ui.end_row();
+                }
+            }
+        }
+    });
+}
+
+/// R², regression and Bland–Altman of each row (summary.csv's other columns), beside Table 10.1.
+fn agreement_ui(ui: &mut egui::Ui, rows: &[SummaryRow]) {
+    egui::CollapsingHeader::new("R², Bland–Altman limits of agreement").id_salt("agreement").show(ui, |ui| {
+        let f = |v: Option<f64>, d: usize| v.map_or("–".to_string(), |x| format!("{x:.d$}"));
+        egui::Grid::new("stats_agreement").striped(true).num_columns(6).show(ui, |ui| {
+            for h in ["calibration", "method", "condition", "R²", "bias", "95 % limits of agreement"] {
                 ui.strong(h);
             }
             ui.end_row();
@@ -67,14 +162,10 @@ fn library_table_ui(ui: &mut egui::Ui, rows: &[SummaryRow]) {
                 ui.label(&r.calibration);
                 ui.label(&r.method);
                 ui.label(&r.condition);
-                ui.label(r.n_steps.to_string());
-                ui.label(format!("{:.2}", r.mean_diff_deg));
-                ui.label(num(r.mean_diff_sd_deg));
-                ui.label(format!("{:.2}", r.mae_deg));
-                ui.label(format!("{:.2}", r.rmse_deg));
-                ui.label(f(r.r_squared));
+                ui.label(f(r.r_squared, 4));
+                ui.label(f(r.ba_bias_deg, 2));
                 ui.label(match (r.ba_loa_low_deg, r.ba_loa_high_deg) {
-                    (Some(a), Some(b)) => format!("{a:.1} … {b:.1}"),
+                    (Some(a), Some(b)) => format!("{a:.2} to {b:.2}"),
                     _ => "–".into(),
                 });
                 ui.end_row();
@@ -83,111 +174,148 @@ fn library_table_ui(ui: &mut egui::Ui, rows: &[SummaryRow]) {
     });
 }
 
-/// A table cell: two decimals, "n/a" where the value is undefined (an SD over one trial or stride).
-fn num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:.2}")
-    } else {
-        "n/a".into()
+/// Without an optical reference: n, mean, SD and range of the FPA of the strides drawn in colour.
+fn imu_only_ui(ui: &mut egui::Ui, s: &AppState, e: &crate::estimate::Estimate) {
+    let rows = derived::imu_only_summary(s, e);
+    if rows.is_empty() {
+        ui.label("No stride without a flag: nothing to summarise.");
+        return;
     }
-}
-
-/// Rows of one or more parameter sets (one trial: n strides, mean difference, SD over strides, MAE,
-/// RMSE); the "set" column appears when a set is named (A/B compare).
-fn table_ui(ui: &mut egui::Ui, id: &str, sets: &[(&str, &[SummaryRow])]) {
-    let named = sets.iter().any(|(n, _)| !n.is_empty());
-    egui::Grid::new(id).striped(true).num_columns(8 + named as usize).show(ui, |ui| {
-        if named {
-            ui.strong("set");
-        }
-        for h in ["method", "calibration", "condition", "n", "mean diff", "SD diff", "MAE", "RMSE"] {
+    ui.label(format!(
+        "IMU only ({} calibration), strides not flagged, degrees (toe-out +):",
+        s.params.calibration.as_str()
+    ));
+    let f = |x: f64| if x.is_finite() { format!("{x:.2}") } else { "n/a".into() };
+    egui::Grid::new("stats_imu_only").striped(true).num_columns(5).show(ui, |ui| {
+        for h in ["method", "n", "mean FPA", "SD", "range"] {
             ui.strong(h);
         }
         ui.end_row();
-        for (set, r) in sets.iter().flat_map(|(n, rows)| rows.iter().map(move |r| (*n, r))) {
-            if named {
-                ui.strong(set);
-            }
-            ui.label(&r.method);
-            ui.label(&r.calibration);
-            ui.label(&r.condition);
-            ui.label(r.n_steps.to_string());
-            for v in [r.mean_diff_deg, r.diff_sd_steps_deg.unwrap_or(f64::NAN), r.mae_deg, r.rmse_deg] {
-                ui.label(num(v));
-            }
+        for r in &rows {
+            ui.label(if r.method == "pdp" { "Peak deceleration point" } else { "Trajectory estimation" });
+            ui.label(r.n.to_string());
+            ui.label(f(r.mean_deg));
+            ui.label(f(r.sd_deg));
+            ui.label(format!("{:.1} to {:.1}", r.min_deg, r.max_deg));
             ui.end_row();
         }
     });
 }
 
-/// Drift view: RMSE per bin against time for both methods, with the slope.
-pub fn drift_ui(ui: &mut egui::Ui, s: &AppState) {
+/// Drift view: RMSE of IMU − optical per bin against time for both methods, a trend line per condition
+/// segment, the trial's condition changes (A and B when comparing). One legend entry per series.
+pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     let Some(e) = s.results.estimate.clone() else { return views::empty_ui(ui, s) };
     let bin = s.params.validation.drift_bin_s;
     let a = views::pinned_estimate(s);
     let b = if a.is_some() { "B " } else { "" };
-    let curve = |e: &crate::estimate::Estimate| derived::trial_drift(&derived::stride_rows(s, e), bin);
-    let one = |(bins, fits): &(Vec<_>, Vec<crate::validate::drift::DriftFit>), method: &str| {
-        let slope = fits.iter().find(|f| f.method == method).map(|f| (f.slope_deg_per_s, f.intercept_deg));
-        (derived::drift_points(bins, method), slope)
-    };
-    let cb = curve(&e);
-    let mut curves: Vec<_> = [("pdp", "PDP", views::PDP), ("trajectory", "trajectory", views::TRAJ)]
-        .into_iter()
-        .map(|(m, name, c)| (format!("{b}{name}"), c, one(&cb, m), false))
-        .collect();
+    let mut sets = vec![(b.to_string(), derived::trial_drift_of(s, &e), false)];
     if let Some(ea) = &a {
-        let ca = curve(ea);
-        for (m, name, c) in [("pdp", "A PDP", views::PDP_A), ("trajectory", "A trajectory", views::TRAJ_A)] {
-            curves.push((name.to_string(), c, one(&ca, m), true));
-        }
+        sets.push(("A ".to_string(), derived::trial_drift_of(s, ea), true));
     }
-    if curves.iter().all(|c| c.2 .0.is_empty()) {
+    let mixed = s.dataset.as_ref().is_some_and(|d| d.condition == crate::model::Condition::Mixed);
+    ui.horizontal_wrapped(|ui| {
+        if !mixed {
+            let cond = s.dataset.as_ref().map_or("", |d| d.condition.as_str());
+            ui.label(format!(
+                "The drift curve is meant for the 10-minute trial (mixed conditions); this is a {cond} trial."
+            ));
+            if let Some((sess, t)) = ten_minute_trial(s) {
+                if ui.button(format!("open {}", t)).on_hover_text("the session's 10-minute trial").clicked() {
+                    out.push(Command::Open(crate::workbench::load::Request::Trial {
+                        session: Box::new(sess),
+                        trial: t,
+                    }));
+                }
+            }
+        }
+    });
+    if sets.iter().all(|(_, d, _)| d.bins.is_empty()) {
         ui.label("The drift curve needs an optical reference (a session with mocap, or the demo).");
         return;
     }
+    // The trends in words: slope per condition segment.
     ui.horizontal_wrapped(|ui| {
-        for (name, _, (_, slope), _) in &curves {
-            ui.label(format!(
-                "{name}: slope {}",
-                slope.map_or("–".into(), |(v, _)| format!("{:.4} °/s ({:.2} °/min)", v, v * 60.0))
-            ));
-            ui.separator();
+        for (set, d, _) in &sets {
+            for t in &d.trends {
+                ui.label(format!(
+                    "{set}{} {:.0}–{:.0} s: {:+.4} °/s ({:+.2} °/min, {} bins)",
+                    method_label(&t.method),
+                    t.t0_s,
+                    t.t1_s,
+                    t.slope_deg_per_s,
+                    t.slope_deg_per_s * 60.0,
+                    t.n_bins
+                ));
+                ui.separator();
+            }
         }
-        ui.label(format!("bins of {bin} s by stride start"));
+        ui.weak(format!(
+            "bins of {bin} s by stride start; a trend per condition segment of ≥ {} bins",
+            derived::MIN_TREND_BINS
+        ));
     });
-    // Condition changes: where the trial's reference FPA level changes (the demo) — marked as vertical lines.
-    let refs = s.dataset.as_ref().and_then(|d| d.reference.clone());
+    let notes: Vec<String> =
+        sets.iter().flat_map(|(set, d, _)| d.notes.iter().map(move |n| format!("{set}{n}"))).collect();
+    if !notes.is_empty() {
+        ui.weak(notes.join(" · "));
+    }
+    if mixed && s.condition_changes_s.is_empty() {
+        ui.weak("condition changes: none found yet (they come from the validation: mocap events or the optical FPA)");
+    }
+    let changes = s.condition_changes_s.clone();
     views::legend_if_room(Plot::new("drift"), ui)
         .x_axis_label("time (s)")
         .y_axis_label("RMSE IMU − optical (deg)")
         .show(ui, |pu| {
-            for (name, c, (pts, slope), is_a) in &curves {
-                if pts.is_empty() {
-                    continue;
-                }
-                let style = if *is_a { egui_plot::LineStyle::dashed_dense() } else { egui_plot::LineStyle::Solid };
-                pu.line(Line::new(name.as_str(), pts.clone()).color(*c).width(2.0).style(style));
-                pu.points(Points::new(format!("{name} bins"), pts.clone()).color(*c).radius(2.5).filled(!is_a));
-                if let Some((b, a0)) = slope {
-                    let (x0, x1) = (pts[0][0], pts[pts.len() - 1][0]);
-                    pu.line(
-                        Line::new(format!("{name} trend"), vec![[x0, a0 + b * x0], [x1, a0 + b * x1]])
-                            .color(*c)
-                            .style(egui_plot::LineStyle::dashed_loose()),
-                    );
-                }
-            }
-            if let Some(r) = refs {
-                for w in r.windows(2) {
-                    if let (Some(a), Some(b)) = (w[0].fpa_deg, w[1].fpa_deg) {
-                        if (a - b).abs() > 5.0 {
-                            pu.vline(
-                                egui_plot::VLine::new("condition change", w[1].t_start_s).color(egui::Color32::GRAY),
-                            );
-                        }
+            for (set, d, is_a) in &sets {
+                for (m, c) in [
+                    ("pdp", if *is_a { views::PDP_A } else { views::PDP }),
+                    ("trajectory", if *is_a { views::TRAJ_A } else { views::TRAJ }),
+                ] {
+                    let pts = derived::drift_points(&d.bins, m);
+                    if pts.is_empty() {
+                        continue;
+                    }
+                    // Curve, bins and trends under one name: one legend entry (and one toggle) per series.
+                    let name = format!("{set}{}", method_label(m));
+                    let style = if *is_a { egui_plot::LineStyle::dashed_dense() } else { egui_plot::LineStyle::Solid };
+                    pu.line(Line::new(name.as_str(), pts.clone()).color(c).width(1.5).style(style));
+                    pu.points(Points::new(name.as_str(), pts).color(c).radius(2.5).filled(!is_a));
+                    for t in d.trends.iter().filter(|t| t.method == m) {
+                        let y = |x: f64| t.intercept_deg + t.slope_deg_per_s * x;
+                        pu.line(
+                            Line::new(name.as_str(), vec![[t.t0_s, y(t.t0_s)], [t.t1_s, y(t.t1_s)]])
+                                .color(c)
+                                .width(2.5)
+                                .style(egui_plot::LineStyle::dashed_loose()),
+                        );
                     }
                 }
             }
+            for t in &changes {
+                pu.vline(
+                    egui_plot::VLine::new("condition change", *t)
+                        .color(egui::Color32::from_rgb(230, 140, 40))
+                        .width(1.5),
+                );
+            }
         });
+}
+
+/// `PDP` | `trajectory`, as the legends name the methods.
+fn method_label(m: &str) -> &'static str {
+    if m == "pdp" {
+        "PDP"
+    } else {
+        "trajectory"
+    }
+}
+
+/// The open session's 10-minute (mixed) trial, if it has one and another trial is open.
+fn ten_minute_trial(s: &AppState) -> Option<(crate::model::Session, String)> {
+    let d = s.dataset.as_ref()?;
+    let sess = d.session.as_ref()?;
+    let t = sess.trials.iter().find(|t| t.condition == crate::model::Condition::Mixed)?;
+    Some(((**sess).clone(), t.name.clone()))
 }

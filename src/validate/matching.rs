@@ -73,6 +73,20 @@ impl Exclusion {
     }
 }
 
+/// The exclusions the estimator's own stride flags give: [`Exclusion::ImuGap`] for
+/// [`StrideFlag::AcrossGap`], [`Exclusion::ImuInvalidSamples`] for [`StrideFlag::InvalidSamples`]. Every
+/// other flag (short, long, no-pdp, …) leaves the stride in the statistics, as the thesis kept them.
+pub fn flag_exclusions(flags: &[StrideFlag]) -> Vec<Exclusion> {
+    let mut ex = Vec::new();
+    if flags.contains(&StrideFlag::AcrossGap) {
+        ex.push(Exclusion::ImuGap);
+    }
+    if flags.contains(&StrideFlag::InvalidSamples) {
+        ex.push(Exclusion::ImuInvalidSamples);
+    }
+    ex
+}
+
 /// Join reasons as `a;b` (empty = straight stride, used).
 pub fn exclusions_to_string(e: &[Exclusion]) -> String {
     e.iter().map(|x| x.as_str()).collect::<Vec<_>>().join(";")
@@ -216,12 +230,7 @@ pub fn match_strides(strides: &[Stride], ctx: &MocapContext<'_>, params: &Params
                     }
                 }
             }
-            if s.flags.contains(&StrideFlag::AcrossGap) {
-                ex.push(Exclusion::ImuGap);
-            }
-            if s.flags.contains(&StrideFlag::InvalidSamples) {
-                ex.push(Exclusion::ImuInvalidSamples);
-            }
+            ex.extend(flag_exclusions(&s.flags));
             if let (Some(f), Some([lo, hi])) = (fpa, v.fpa_range_deg) {
                 if f < lo || f > hi {
                     ex.push(Exclusion::OutOfRange);

@@ -16,6 +16,7 @@ pub mod sensor_on_shoe;
 pub mod stats;
 pub mod summary;
 pub mod sync;
+pub mod table;
 pub mod walkway;
 
 use crate::analysis::{self, CalibrationData};

@@ -433,6 +433,8 @@ pub fn stats_text(v: &Validation) -> String {
             r.ba_loa_high_deg.map(|x| format!("{x:.2}")).unwrap_or_else(|| "n/a".into()),
         );
     }
+    // The same cells the workbenches' Statistics view shows.
+    s.push_str(&super::table::text(&super::table::table_10_1(&v.summary)));
     let _ = writeln!(
         s,
         "\nRepeated-measures one-way ANOVA over natural, toe-in and toe-out walking (per-participant mean FPA):"

@@ -8,6 +8,18 @@ use crate::params::{CalibrationMode, Params};
 use crate::validate::summary::SummaryRow;
 use std::sync::mpsc;
 
+/// How the background results relate to the parameters on screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Freshness {
+    /// Made with these parameters.
+    Current,
+    /// A job is running or due for these parameters.
+    Recomputing,
+    /// The parameters are invalid: nothing runs, the results are those of the last valid set
+    /// ([`StatsCache::params_hash`]).
+    LastValid,
+}
+
 /// What the background job produced.
 pub enum Background {
     /// Rows for every calibration mode of a dataset without mocap (the demo's truth as reference).
@@ -19,6 +31,7 @@ pub enum Background {
 /// Background validation / statistics job.
 pub struct StatsJob {
     pub generation: u64,
+    pub params_hash: String,
     rx: mpsc::Receiver<Background>,
 }
 
@@ -34,6 +47,8 @@ pub struct StatsCache {
     pub error: Option<String>,
     /// The state generation the results were made for.
     pub generation: u64,
+    /// Hash of the parameter set the results were made with (`Params::hash_hex`; empty before the first).
+    pub params_hash: String,
     pub job: Option<StatsJob>,
     /// The parameters or data changed while a job was running: start again when it finishes (at most one
     /// job runs at a time, so dragging a slider does not pile up validation threads).
@@ -50,6 +65,8 @@ impl StatsCache {
         let params = s.params.clone();
         let side = state::side(s);
         let review = s.review.clone();
+        let fixture_yaw_deg = s.fixture_yaw_deg;
+        let params_hash = params.hash_hex();
         let (tx, rx) = mpsc::channel();
         let generation = s.generation;
         std::thread::spawn(move || {
@@ -76,12 +93,12 @@ impl StatsCache {
                         Err(_) => Err("validation crashed (a bug in fpalab)".into()),
                     })
                 }
-                None => Background::Rows(all_modes(&d, &params, side, review)),
+                None => Background::Rows(all_modes(&d, &params, side, fixture_yaw_deg, review)),
             };
             let _ = tx.send(out);
             wake();
         });
-        self.job = Some(StatsJob { generation, rx });
+        self.job = Some(StatsJob { generation, params_hash, rx });
     }
 
     /// Take finished results. Returns (still running, a session validation just arrived).
@@ -90,6 +107,7 @@ impl StatsCache {
         match j.rx.try_recv() {
             Ok(out) => {
                 self.generation = j.generation;
+                self.params_hash = j.params_hash.clone();
                 self.job = None;
                 match out {
                     Background::Rows(rows) => {
@@ -124,6 +142,39 @@ impl StatsCache {
     /// Are the results older than the state (a job running or due)?
     pub fn is_stale(&self, s: &AppState) -> bool {
         self.job.is_some() || self.generation != s.generation
+    }
+
+    /// How the results relate to the parameters on screen.
+    pub fn freshness(&self, s: &AppState) -> Freshness {
+        if self.job.is_some() {
+            Freshness::Recomputing
+        } else if s.params.validate().is_err() {
+            Freshness::LastValid
+        } else if self.generation != s.generation {
+            Freshness::Recomputing
+        } else {
+            Freshness::Current
+        }
+    }
+
+    /// The condition-change times of one trial (s on the IMU clock) from the session validation: mocap
+    /// events naming a condition, else the change points of its optical FPA (`validate`'s, mixed trials
+    /// only). `None` without a validation of that trial.
+    pub fn change_times(&self, participant: &str, trial: &str) -> Option<Vec<f64>> {
+        let v = self.validation.as_ref()?;
+        let t = v.trials.iter().find(|t| t.participant == participant && t.trial == trial)?;
+        Some(t.change_times_s.clone())
+    }
+
+    /// The validation's warnings about calibration `mode` on one trial (e.g. why it was skipped).
+    pub fn calibration_warnings(&self, participant: &str, trial: &str, mode: &str) -> Vec<String> {
+        let Some(v) = &self.validation else { return Vec::new() };
+        let prefix = format!("{mode}: ");
+        v.trials
+            .iter()
+            .filter(|t| t.participant == participant && t.trial == trial)
+            .flat_map(|t| t.warnings.iter().filter(|w| w.starts_with(&prefix)).cloned())
+            .collect()
     }
 
     /// Recompute the session's Table 10.1 rows from its validation, honouring the reviewer exclusions
@@ -162,6 +213,7 @@ fn all_modes(
     d: &Dataset,
     params: &Params,
     side: crate::model::Side,
+    fixture_yaw_deg: f64,
     review: Option<crate::review::ReviewFile>,
 ) -> Vec<SummaryRow> {
     let mut out = Vec::new();
@@ -173,6 +225,7 @@ fn all_modes(
             dataset: Some(d.clone()),
             side_override: Some(side),
             review: review.clone(),
+            fixture_yaw_deg,
             ..Default::default()
         };
         state::recompute(&mut st);

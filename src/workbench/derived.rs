@@ -62,7 +62,9 @@ pub fn reference_of(s: &AppState, e: &Estimate) -> (Vec<Option<f64>>, Vec<Option
         if let Some(x) = r.and_then(|r| r.excluded.clone()) {
             why.push(x);
         }
-        if refs.is_some() && r.is_none() {
+        // While a new validation is on its way the reference may not cover a changed stride yet: no
+        // reason then (the stride is drawn as it is, the view says the reference is updating).
+        if refs.is_some() && r.is_none() && !s.reference_pending {
             why.push("no optical stride".into());
         }
         if let Some(x) = reviewed.get(k).cloned().flatten() {
@@ -73,8 +75,41 @@ pub fn reference_of(s: &AppState, e: &Estimate) -> (Vec<Option<f64>>, Vec<Option
     (opt, exc)
 }
 
+/// Why each stride of `e` is left out of the statistics, by `fpalab validate`'s rule (`steps.csv`'s
+/// `excluded`): the validation's reasons for the optical stride it matches, the exclusions the stride's
+/// own flags give (`validate::matching::flag_exclusions`: across-gap and invalid samples; short, long,
+/// no-pdp … stay in, as in `validate`), `no-optical-stride` when the trial has a reference that does not
+/// cover it, and the reviewer's exclusion. Empty = used.
+pub fn statistics_exclusions(s: &AppState, e: &Estimate) -> Vec<String> {
+    use crate::validate::matching::{flag_exclusions, Exclusion};
+    let refs = s.dataset.as_ref().and_then(|d| d.reference.clone());
+    let reviewed = state::review_match(s, e).0;
+    let from_flags = [Exclusion::ImuGap.as_str(), Exclusion::ImuInvalidSamples.as_str()];
+    e.strides
+        .iter()
+        .enumerate()
+        .map(|(k, st)| {
+            let r = refs.as_ref().and_then(|r| state::reference_for(r, st));
+            // The reference's own reasons, less those from the flags of the stride it was made from.
+            let mut why: Vec<String> = r
+                .and_then(|r| r.excluded.as_deref())
+                .map(|x| x.split(';').filter(|w| !w.is_empty() && !from_flags.contains(w)).map(String::from).collect())
+                .unwrap_or_default();
+            why.extend(flag_exclusions(&st.flags).into_iter().map(|x| x.as_str().to_string()));
+            if refs.is_some() && r.is_none() {
+                why.push("no-optical-stride".into());
+            }
+            if let Some(x) = reviewed.get(k).cloned().flatten() {
+                why.push(x);
+            }
+            why.join(";")
+        })
+        .collect()
+}
+
 /// The stride table of `e` on the current trial (the rows `validate` and the CSV export use), with the
-/// optical FPA and the exclusion reasons of [`reference_of`] filled in.
+/// optical FPA of [`reference_of`] and the exclusions of [`statistics_exclusions`] filled in, so that its
+/// Table 10.1 rows are those `validate` gives for the same strides.
 pub fn stride_rows(s: &AppState, e: &Estimate) -> Vec<StrideRow> {
     let d = s.dataset.as_ref();
     let meta = TrialMeta {
@@ -83,11 +118,12 @@ pub fn stride_rows(s: &AppState, e: &Estimate) -> Vec<StrideRow> {
         condition: d.map(|d| d.condition).unwrap_or_default(),
         source: d.map(|d| d.imu_path.display().to_string()).unwrap_or_default(),
     };
-    let (opt, exc) = reference_of(s, e);
+    let (opt, _) = reference_of(s, e);
+    let exc = statistics_exclusions(s, e);
     let mut rows = StrideRow::all(&meta, e);
     for (k, r) in rows.iter_mut().enumerate() {
         r.fpa_optical_deg = opt.get(k).copied().flatten();
-        r.excluded = exc.get(k).cloned().flatten().unwrap_or_default();
+        r.excluded = exc.get(k).cloned().unwrap_or_default();
     }
     rows
 }
@@ -193,6 +229,131 @@ pub fn exclusion_note(s: &AppState) -> Option<(String, String)> {
     Some((head, format!("reasons: {}", text.join(", "))))
 }
 
+/// The drift curve of one estimate on the open trial, as every front end draws and exports it.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TrialDrift {
+    /// RMSE of IMU − optical per `validation.drift_bin_s` bin of stride start, both methods.
+    pub bins: Vec<DriftBin>,
+    /// One line per method per condition segment ([`drift_trends`]).
+    pub trends: Vec<DriftTrend>,
+    /// Segments left without a trend, and why.
+    pub notes: Vec<String>,
+    /// The trial's condition changes, s ([`AppState::condition_changes_s`](super::state::AppState)).
+    pub changes_s: Vec<f64>,
+}
+
+/// [`TrialDrift`] of `e` (the current results or the pinned "A") on the open trial.
+pub fn trial_drift_of(s: &AppState, e: &Estimate) -> TrialDrift {
+    let (bins, _) = trial_drift(&stride_rows(s, e), s.params.validation.drift_bin_s);
+    let changes_s = s.condition_changes_s.clone();
+    let (trends, notes) = drift_trends(&bins, &changes_s, MIN_TREND_BINS);
+    TrialDrift { bins, trends, notes, changes_s }
+}
+
+/// Fewest drift bins a trend line is fitted through (with 10 s bins: a minute of walking).
+pub const MIN_TREND_BINS: usize = 6;
+
+/// A least-squares line through the drift bins of one method within one condition segment of a trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriftTrend {
+    /// `pdp` | `trajectory`.
+    pub method: String,
+    /// The segment, s on the IMU clock (from the first bin's start or the condition change before it, to
+    /// the change after it or the last bin's end).
+    pub t0_s: f64,
+    pub t1_s: f64,
+    /// Slope of the RMSE, degrees per second.
+    pub slope_deg_per_s: f64,
+    /// RMSE at t = 0, degrees.
+    pub intercept_deg: f64,
+    pub n_bins: usize,
+}
+
+/// The drift trends of one trial: one line per method per condition segment (the segments between the
+/// trial's condition changes `changes_s`, s), each through the bins whose centre lies in it, fitted only
+/// when at least `min_bins` bins do (a line through a handful of bins says nothing). Returns the trends
+/// and, for each segment and method left without one, why (`"pdp 0–40 s: 4 bins, too few for a trend"`).
+pub fn drift_trends(bins: &[DriftBin], changes_s: &[f64], min_bins: usize) -> (Vec<DriftTrend>, Vec<String>) {
+    let mut cuts: Vec<f64> = changes_s.iter().copied().filter(|t| t.is_finite()).collect();
+    cuts.sort_by(f64::total_cmp);
+    let mut trends = Vec::new();
+    let mut notes = Vec::new();
+    for method in crate::validate::summary::METHODS {
+        let mine: Vec<&DriftBin> = bins.iter().filter(|b| b.method == method).collect();
+        let (Some(first), Some(last)) = (mine.first(), mine.last()) else { continue };
+        let mut edges = vec![first.bin_start_s];
+        edges.extend(cuts.iter().copied().filter(|&c| c > first.bin_start_s && c < last.bin_end_s));
+        edges.push(last.bin_end_s);
+        for w in edges.windows(2) {
+            let (t0, t1) = (w[0], w[1]);
+            let (xs, ys): (Vec<f64>, Vec<f64>) = mine
+                .iter()
+                .map(|b| (0.5 * (b.bin_start_s + b.bin_end_s), b.rmse_deg))
+                .filter(|(x, _)| *x >= t0 && *x < t1)
+                .unzip();
+            let fit = (xs.len() >= min_bins).then(|| crate::validate::stats::linear_fit(&xs, &ys)).flatten();
+            match fit {
+                Some(f) => trends.push(DriftTrend {
+                    method: method.to_string(),
+                    t0_s: t0,
+                    t1_s: t1,
+                    slope_deg_per_s: f.slope,
+                    intercept_deg: f.intercept,
+                    n_bins: xs.len(),
+                }),
+                None => notes.push(format!(
+                    "{method} {t0:.0}–{t1:.0} s: {} bin{}, too few for a trend (≥ {min_bins})",
+                    xs.len(),
+                    if xs.len() == 1 { "" } else { "s" }
+                )),
+            }
+        }
+    }
+    (trends, notes)
+}
+
+/// IMU-only statistics of one method: the strides drawn in colour (not flagged, not excluded by a
+/// reviewer), for a trial without an optical reference.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuOnlyRow {
+    /// `pdp` | `trajectory`.
+    pub method: &'static str,
+    /// Strides with an FPA for this method.
+    pub n: usize,
+    /// Mean and SD (over strides) of the FPA, degrees, toe-out positive (SD NaN for one stride).
+    pub mean_deg: f64,
+    pub sd_deg: f64,
+    pub min_deg: f64,
+    pub max_deg: f64,
+}
+
+/// [`ImuOnlyRow`]s of `e` on the current trial: the strides [`reference_of`] gives no reason for.
+pub fn imu_only_summary(s: &AppState, e: &Estimate) -> Vec<ImuOnlyRow> {
+    let (_, exc) = reference_of(s, e);
+    let mut out = Vec::new();
+    for method in crate::validate::summary::METHODS {
+        let v: Vec<f64> = e
+            .strides
+            .iter()
+            .zip(&exc)
+            .filter(|(_, x)| x.is_none())
+            .filter_map(|(st, _)| if method == "pdp" { st.fpa_pdp_deg } else { st.fpa_traj_deg })
+            .collect();
+        if v.is_empty() {
+            continue;
+        }
+        out.push(ImuOnlyRow {
+            method,
+            n: v.len(),
+            mean_deg: crate::validate::stats::mean(&v),
+            sd_deg: crate::validate::stats::sd(&v),
+            min_deg: v.iter().copied().fold(f64::INFINITY, f64::min),
+            max_deg: v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        });
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,5 +378,38 @@ mod tests {
         {
             assert!(exclusion_hint(f.as_str()).is_some(), "{}", f.as_str());
         }
+    }
+
+    fn bin(method: &str, k: usize, rmse: f64) -> DriftBin {
+        DriftBin {
+            calibration: "dynamic".into(),
+            method: method.into(),
+            bin_start_s: 10.0 * k as f64,
+            bin_end_s: 10.0 * (k + 1) as f64,
+            n_steps: 5,
+            n_participants: 1,
+            rmse_deg: rmse,
+        }
+    }
+
+    #[test]
+    fn drift_trends_are_fitted_per_condition_segment_and_not_through_a_few_bins() {
+        // 30 bins (0–300 s): RMSE 2 + 0.01·t before the change at 200 s, a flat 5 after it.
+        let bins: Vec<DriftBin> =
+            (0..30).map(|k| bin("pdp", k, if k < 20 { 2.0 + 0.01 * (10.0 * k as f64 + 5.0) } else { 5.0 })).collect();
+        let (t, notes) = drift_trends(&bins, &[200.0], MIN_TREND_BINS);
+        assert_eq!(t.len(), 2, "{t:?} {notes:?}");
+        assert!((t[0].slope_deg_per_s - 0.01).abs() < 1e-9 && (t[0].intercept_deg - 2.0).abs() < 1e-9);
+        assert_eq!((t[0].t0_s, t[0].t1_s, t[0].n_bins), (0.0, 200.0, 20));
+        assert!(t[1].slope_deg_per_s.abs() < 1e-9 && t[1].n_bins == 10);
+        assert!(notes.is_empty());
+        // One fit over everything would mix the two: its slope is neither.
+        let (one, _) = drift_trends(&bins, &[], MIN_TREND_BINS);
+        assert_eq!(one.len(), 1);
+        assert!((one[0].slope_deg_per_s - 0.01).abs() > 1e-3);
+        // A change 30 s before the end leaves 3 bins: no line, a note saying why.
+        let (t, notes) = drift_trends(&bins, &[270.0], MIN_TREND_BINS);
+        assert_eq!(t.len(), 1);
+        assert_eq!(notes, ["pdp 270–300 s: 3 bins, too few for a trend (≥ 6)"]);
     }
 }

@@ -244,21 +244,38 @@ pub fn view_figure(s: &AppState, view: View, frame: Frame3d) -> Option<Figure> {
             Some(grid(format!("Foot trajectories, {frame} — {label}"), s, 2, vec![top, side], 1600, 700))
         }
         View::Drift => {
-            let bin = s.params.validation.drift_bin_s;
-            let (bins, fits) = derived::trial_drift(&derived::stride_rows(s, &e), bin);
+            let d = derived::trial_drift_of(s, &e);
             let mut pnl = Panel::new("Drift curve", "time (s)", "RMSE IMU − optical (deg)");
             for (method, name, c) in [("pdp", "PDP", Rgb::BLUE), ("trajectory", "trajectory", Rgb::ORANGE)] {
-                let pts = derived::drift_points(&bins, method);
+                let pts = derived::drift_points(&d.bins, method);
                 if pts.is_empty() {
                     continue;
                 }
-                let slope = fits.iter().find(|f| f.method == method).map(|f| f.slope_deg_per_s);
-                pnl.notes.push(format!("{name}: slope {}", slope.map_or("–".into(), |b| format!("{b:.4} °/s"))));
                 pnl.series.push(Series::line(name, c, pts));
+                for (k, t) in d.trends.iter().filter(|t| t.method == method).enumerate() {
+                    let y = |x: f64| t.intercept_deg + t.slope_deg_per_s * x;
+                    let label = if k == 0 { format!("{name} trend per condition") } else { String::new() };
+                    pnl.series.push(Series::dashed(label, c, vec![[t.t0_s, y(t.t0_s)], [t.t1_s, y(t.t1_s)]]));
+                    pnl.notes.push(format!(
+                        "{name} {:.0}–{:.0} s: {:+.4} °/s ({} bins)",
+                        t.t0_s, t.t1_s, t.slope_deg_per_s, t.n_bins
+                    ));
+                }
             }
             if pnl.series.is_empty() {
                 return None;
             }
+            // Condition changes as thin bands (the figure renderer has vertical spans, not lines).
+            let w = (s.params.validation.drift_bin_s * 0.1).max(0.5);
+            for (k, t) in d.changes_s.iter().enumerate() {
+                pnl.vspans.push(VSpan {
+                    x0: t - 0.5 * w,
+                    x1: t + 0.5 * w,
+                    color: Rgb(230, 140, 40),
+                    label: if k == 0 { "condition change".into() } else { String::new() },
+                });
+            }
+            pnl.notes.extend(d.notes.iter().cloned());
             Some(grid(format!("Drift — {label}"), s, 1, vec![pnl], 1200, 650))
         }
         View::Statistics => {
@@ -274,20 +291,17 @@ pub fn view_figure(s: &AppState, view: View, frame: Frame3d) -> Option<Figure> {
             }
             pnl.x_label = "optical FPA (deg)".into();
             pnl.y_label = "IMU FPA (deg)".into();
-            pnl.notes = rows
+            // The cells of validate::table (what the view and stats.txt show).
+            pnl.notes = crate::validate::table::table_10_1(&rows)
                 .iter()
-                .map(|r| {
-                    format!(
-                        "{} {} {}: n={} mean diff {:.2}° SD {} MAE {:.2}° RMSE {:.2}°",
-                        r.method,
-                        r.calibration,
-                        r.condition,
-                        r.n_steps,
-                        r.mean_diff_deg,
-                        r.diff_sd_steps_deg.map_or("n/a".into(), |v| format!("{v:.2}°")),
-                        r.mae_deg,
-                        r.rmse_deg
-                    )
+                .flat_map(|b| {
+                    b.rows.iter().map(move |r| {
+                        let c = r.cells();
+                        format!(
+                            "{} {} {}: n={} mean diff {}° SD {} MAE {}° RMSE {}° p {}",
+                            b.calibration, r.method, c[1], c[2], c[3], c[4], c[5], c[7], c[9]
+                        )
+                    })
                 })
                 .collect();
             Some(grid(format!("Table 10.1 rows — {label}"), s, 1, vec![pnl], 1100, 750))

@@ -39,6 +39,8 @@ pub enum Request {
     Trial { session: Box<Session>, trial: String },
     /// The synthetic walking demo, `duration_s` long.
     Demo { duration_s: f64 },
+    /// One sensor of an IMU file holding several (a Movella DOT Server CSV), by its address.
+    ImuSensor { path: PathBuf, sensor: String },
 }
 
 /// A running load; poll it every frame.
@@ -57,6 +59,7 @@ impl Job {
             Request::Path(p) => p.display().to_string(),
             Request::Trial { trial, .. } => trial.clone(),
             Request::Demo { .. } => "demo".into(),
+            Request::ImuSensor { path, sensor } => format!("{} (sensor {sensor})", path.display()),
         };
         let pr = progress.clone();
         std::thread::spawn(move || {
@@ -93,7 +96,8 @@ pub fn run(req: Request, progress: &Progress) -> Result<Command, String> {
             let d = load_trial(&session, &spec, progress)?;
             Ok(Command::TrialLoaded(Box::new(d)))
         }
-        Request::Path(path) => open_path(&path, progress),
+        Request::Path(path) => open_path(&path, None, progress),
+        Request::ImuSensor { path, sensor } => open_path(&path, Some(&sensor), progress),
     }
 }
 
@@ -127,48 +131,48 @@ pub fn demo_dataset(duration_s: f64) -> Dataset {
     }
 }
 
-fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
+/// The sensors of `path` when it is a Movella DOT Server CSV holding several (else `None`).
+fn dot_server_sensors(path: &Path) -> Result<Option<Vec<crate::io::dot_server::SensorSummary>>, String> {
+    if path.is_dir() || path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        return Ok(None);
+    }
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if crate::io::detect_imu_format(&bytes) != Some(crate::io::ImuFormat::DotServer) {
+        return Ok(None);
+    }
+    let sensors = crate::io::dot_server::sensors(path, &bytes).map_err(|e| e.to_string())?;
+    Ok((sensors.len() > 1).then_some(sensors))
+}
+
+/// Open a path; `sensor` picks one sensor of a file holding several. Such a file opened without one
+/// gives [`Command::Sensors`] with nothing loaded, so the user chooses (the CLI asks for `--sensor`).
+fn open_path(path: &Path, sensor: Option<&str>, progress: &Progress) -> Result<Command, String> {
     progress.set(0.05, "reading");
     if !path.exists() {
         return Err(format!("{}: no such file or folder", path.display()));
     }
+    if let Some(sensors) = dot_server_sensors(path)? {
+        let Some(want) = sensor else {
+            return Ok(Command::Sensors { path: path.to_path_buf(), sensors, chosen: None, opened: None });
+        };
+        let rec = crate::io::read_imu_sensor(path, Some(want)).map_err(|e| e.to_string())?;
+        let chosen = rec.metadata.get("sensor").cloned().unwrap_or_else(|| want.to_string());
+        let opened = imu_file_opened(path, rec, progress)?;
+        return Ok(Command::Sensors {
+            path: path.to_path_buf(),
+            sensors,
+            chosen: Some(chosen),
+            opened: Some(Box::new(opened)),
+        });
+    }
+    if let Some(want) = sensor {
+        return Err(format!(
+            "{}: sensor `{want}` asked for, but the file holds one sensor or is no DOT Server CSV",
+            path.display()
+        ));
+    }
     match crate::io::load_path(path).map_err(|e| e.to_string())? {
-        crate::io::Loaded::ImuFile(rec) => {
-            progress.set(0.6, "deriving signals");
-            // Raw acc + gyr without an orientation output: fpalab's own orientation (strapdown by default).
-            let (signals, warnings) = if rec.quat_ls.is_none() {
-                let raw = crate::orientation::signals_from_raw(&rec, &crate::params::Params::default())
-                    .map_err(|e| e.to_string())?;
-                (raw.signals, raw.notes)
-            } else {
-                (signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?, Vec::new())
-            };
-            let side = rec
-                .metadata
-                .get("preset")
-                .and_then(|n| crate::io::generic::Preset::from_name(n).ok())
-                .and_then(|p| p.side())
-                .unwrap_or(Side::Right);
-            let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-            let d = Dataset {
-                label: name.clone(),
-                participant: String::new(),
-                trial: name,
-                imu_path: path.to_path_buf(),
-                condition: Default::default(),
-                side,
-                signals: Arc::new(signals),
-                calibration: None,
-                reference: None,
-                session: None,
-                warnings,
-            };
-            Ok(Command::Opened {
-                path: Some(path.to_path_buf()),
-                source: Source::Single(path.to_path_buf()),
-                dataset: Some(Box::new(d)),
-            })
-        }
+        crate::io::Loaded::ImuFile(rec) => imu_file_opened(path, rec, progress),
         crate::io::Loaded::Session(session) => {
             let d = match session.trials.first() {
                 Some(t) => Some(Box::new(load_trial(&session, t, progress)?)),
@@ -188,6 +192,50 @@ fn open_path(path: &Path, progress: &Progress) -> Result<Command, String> {
             Ok(Command::Opened { path: Some(path.to_path_buf()), source: Source::Cohort(Box::new(cohort)), dataset: d })
         }
     }
+}
+
+/// What opening one IMU recording gives: the dataset of the file, its side from its preset (else right).
+fn imu_file_opened(path: &Path, rec: crate::model::ImuRecording, progress: &Progress) -> Result<Command, String> {
+    progress.set(0.6, "deriving signals");
+    // Raw acc + gyr without an orientation output: fpalab's own orientation (strapdown by default).
+    let (signals, warnings) = if rec.quat_ls.is_none() {
+        let raw =
+            crate::orientation::signals_from_raw(&rec, &crate::params::Params::default()).map_err(|e| e.to_string())?;
+        (raw.signals, raw.notes)
+    } else {
+        (signal::inertial::from_recording(&rec).map_err(|e| e.to_string())?, Vec::new())
+    };
+    let side = rec
+        .metadata
+        .get("preset")
+        .and_then(|n| crate::io::generic::Preset::from_name(n).ok())
+        .and_then(|p| p.side())
+        .unwrap_or(Side::Right);
+    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    // One sensor of several in the file: say which in the title.
+    let several = rec.metadata.get("sensors_in_file").is_some_and(|l| l.contains(','));
+    let label = match rec.metadata.get("sensor") {
+        Some(addr) if several => format!("{name} · sensor {addr}"),
+        _ => name.clone(),
+    };
+    let d = Dataset {
+        label,
+        participant: String::new(),
+        trial: name,
+        imu_path: path.to_path_buf(),
+        condition: Default::default(),
+        side,
+        signals: Arc::new(signals),
+        calibration: None,
+        reference: None,
+        session: None,
+        warnings,
+    };
+    Ok(Command::Opened {
+        path: Some(path.to_path_buf()),
+        source: Source::Single(path.to_path_buf()),
+        dataset: Some(Box::new(d)),
+    })
 }
 
 fn load_trial(session: &Session, trial: &TrialSpec, progress: &Progress) -> Result<Dataset, String> {

@@ -140,7 +140,12 @@ impl Core {
     }
 
     /// Start the background validation/statistics, or ask for a restart when the running job finishes.
+    /// Never on invalid parameters: the last valid results stay ([`background::Freshness::LastValid`]).
     fn start_background(&mut self) {
+        if self.state.params.validate().is_err() {
+            self.stats.wanted = false;
+            return;
+        }
         if self.stats.job.is_some() {
             self.stats.wanted = true;
         } else {
@@ -164,13 +169,28 @@ impl Core {
     }
 
     /// Take the current trial's optical strides from the session validation (for the current calibration).
+    /// While a validation for other parameters is running or due, the reference is marked pending (the
+    /// views then draw the strides it does not cover as they are, not as "no optical stride"); and when
+    /// the validation at hand has no strides for the current calibration (made before it was chosen) the
+    /// reference already shown stays until the new one arrives.
     fn refresh_reference(&mut self) {
         self.resummarize();
+        let pending = self.stats.is_stale(&self.state);
+        self.state.reference_pending = pending;
         let Some(d) = &self.state.dataset else { return };
         if d.session.is_none() {
             return;
         }
-        let r = self.stats.reference_for(&d.participant, &d.trial, self.state.params.calibration.as_str());
+        let (participant, trial, has_ref) = (d.participant.clone(), d.trial.clone(), d.reference.is_some());
+        if d.condition == crate::model::Condition::Mixed {
+            if let Some(c) = self.stats.change_times(&participant, &trial) {
+                self.state.condition_changes_s = c;
+            }
+        }
+        let r = self.stats.reference_for(&participant, &trial, self.state.params.calibration.as_str());
+        if pending && r.as_ref().is_none_or(|r| r.is_empty()) && has_ref {
+            return;
+        }
         let _ = state::apply(&mut self.state, Command::SetReference(r.map(Arc::new)));
     }
 

@@ -156,6 +156,20 @@ pub struct AppState {
     pub review: Option<crate::review::ReviewFile>,
     /// Files an export would overwrite, waiting for the user's answer.
     pub pending_write: Option<PendingWrite>,
+    /// The optical reference strides are from a validation with other parameters and a new one is on
+    /// its way: strides it does not cover yet are drawn as they are, not as "no optical stride".
+    pub reference_pending: bool,
+    /// Condition changes of the open trial, s on the IMU clock: for a mixed (10-minute) trial from its
+    /// validation (mocap events naming a condition, else change points of the optical FPA); empty for a
+    /// single-condition trial or before the validation has run.
+    pub condition_changes_s: Vec<f64>,
+    /// Fixture calibration of a single file (no calibration trials): the fixture's yaw offset, degrees
+    /// about the foot's vertical (a session takes it from `session.toml` `[calibration]`).
+    pub fixture_yaw_deg: f64,
+    /// The sensors of the open Movella DOT Server file when it holds several (empty otherwise).
+    pub imu_sensors: Vec<crate::io::dot_server::SensorSummary>,
+    /// The sensor of that file being looked at (its address); `None` until one is chosen.
+    pub imu_sensor: Option<String>,
 }
 
 /// A parameter set pinned as "A" and its estimate on the loaded trial.
@@ -165,9 +179,10 @@ pub struct Pinned {
     pub estimate: Option<Arc<Estimate>>,
     /// Why "A" has no estimate on this trial, if it has none.
     pub error: Option<String>,
-    /// The signals and side the estimate was made on (re-estimated when they change).
+    /// The signals, side and single-file fixture yaw the estimate was made on (re-estimated when they change).
     signals: Option<Arc<InertialSignals>>,
     side: Side,
+    fixture_yaw_deg: f64,
 }
 
 /// State changes. Built by the UI, applied by [`apply`].
@@ -244,6 +259,19 @@ pub enum Command {
     },
     /// The user's answer to the pending "overwrite?" question ([`AppState::pending_write`]).
     AnswerOverwrite(bool),
+    /// Apply the named parameter set (`params::PRESETS`), keeping the per-run choices (see
+    /// [`with_preset`]).
+    ApplyPreset(String),
+    /// The fixture's yaw offset for a single file, degrees ([`AppState::fixture_yaw_deg`]).
+    SetFixtureYaw(f64),
+    /// A Movella DOT Server file holding several sensors was opened: its sensors, the one chosen (`None`:
+    /// the user is asked to choose) and what was opened with it.
+    Sensors {
+        path: PathBuf,
+        sensors: Vec<crate::io::dot_server::SensorSummary>,
+        chosen: Option<String>,
+        opened: Option<Box<Command>>,
+    },
 }
 
 /// A side effect a command asks for. [`apply`] only decides; [`crate::workbench::Core::send`] executes
@@ -322,13 +350,13 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
             if p == s.params {
                 return Effects::none();
             }
-            let only_validation = p.stance == s.params.stance
-                && p.pdp == s.params.pdp
-                && p.trajectory == s.params.trajectory
-                && p.orientation == s.params.orientation
-                && p.calibration == s.params.calibration
-                && p.method == s.params.method
-                && p.heading_reset == s.params.heading_reset;
+            // Only the validation settings changed: the estimate stands (every other section feeds it:
+            // stance, pdp, trajectory, turns, gaps, plausibility, orientation and the root choices).
+            let only_validation = {
+                let mut q = p.clone();
+                q.validation = s.params.validation.clone();
+                q == s.params
+            };
             s.params = p;
             if only_validation {
                 Effects(vec![Effect::Revalidate])
@@ -348,6 +376,9 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
                 }
                 "orientation.source" => p.orientation.source = d.orientation.source,
                 "stance.recover_missed" => p.stance.recover_missed = d.stance.recover_missed,
+                "heading_reference" => p.heading_reference = d.heading_reference,
+                "pdp.lever_arm_correction" => p.pdp.lever_arm_correction = d.pdp.lever_arm_correction,
+                "turns.detect" => p.turns.detect = d.turns.detect,
                 "validation.fpa_range_deg" => p.validation.fpa_range_deg = d.validation.fpa_range_deg,
                 k => match super::param_spec::spec(k) {
                     Some(spec) => (spec.set)(&mut p, spec.default_value()),
@@ -411,6 +442,8 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
             Effects::none()
         }
         Command::Opened { path, source, dataset } => {
+            s.imu_sensors.clear();
+            s.imu_sensor = None;
             if let Some(p) = path {
                 s.recent.retain(|r| r != &p);
                 s.recent.insert(0, p);
@@ -447,6 +480,7 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
             s.dataset = Some(*d);
             s.selected = None;
             s.cursor_s = None;
+            s.condition_changes_s.clear();
             estimate_changed().with_first(Effect::LoadReview)
         }
         Command::SetReference(r) => {
@@ -480,6 +514,7 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
                 error: None,
                 signals: Some(d.signals.clone()),
                 side: side(s),
+                fixture_yaw_deg: s.fixture_yaw_deg,
             });
             Effects::none()
         }
@@ -532,6 +567,62 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
         Command::SaveParamsTo(path) => Effects(vec![Effect::WriteParams(path)]),
         Command::ExportSteps { dir } => Effects(vec![Effect::ExportSteps(dir)]),
         Command::ExportFigure { dir, view, frame } => Effects(vec![Effect::ExportFigure { dir, view, frame }]),
+        Command::ApplyPreset(name) => match with_preset(&s.params, &name) {
+            Some(p) => {
+                s.messages.push(Message::info(format!("parameter set {name} applied")));
+                apply(s, Command::SetParams(p))
+            }
+            None => {
+                s.messages.push(Message::error(format!(
+                    "no parameter set `{name}`; there are {}",
+                    crate::params::PRESETS.join(", ")
+                )));
+                Effects::none()
+            }
+        },
+        Command::SetFixtureYaw(yaw) => {
+            if yaw == s.fixture_yaw_deg {
+                return Effects::none();
+            }
+            if !(yaw.is_finite() && (-180.0..=180.0).contains(&yaw)) {
+                s.messages.push(Message::error(format!("fixture yaw {yaw}°: expected degrees in [-180, 180]")));
+                return Effects::none();
+            }
+            s.fixture_yaw_deg = yaw;
+            // Only the fixture calibration of a single file uses it.
+            let used = s.params.calibration == CalibrationMode::Fixture
+                && s.dataset.as_ref().is_some_and(|d| d.calibration.is_none());
+            if used {
+                estimate_changed()
+            } else {
+                Effects::none()
+            }
+        }
+        Command::Sensors { path, sensors, chosen, opened } => {
+            let fx = match opened {
+                Some(c) => apply(s, *c),
+                None => {
+                    // Nothing opened yet: the user picks a sensor first.
+                    let _ = apply(
+                        s,
+                        Command::Opened {
+                            path: Some(path.clone()),
+                            source: Source::Single(path.clone()),
+                            dataset: None,
+                        },
+                    );
+                    s.messages.push(Message::info(format!(
+                        "{} holds {} sensors: choose one (the sensor list beside the file name)",
+                        path.display(),
+                        sensors.len()
+                    )));
+                    Effects::none()
+                }
+            };
+            s.imu_sensors = sensors;
+            s.imu_sensor = chosen;
+            fx
+        }
         Command::AnswerOverwrite(yes) => match s.pending_write.take() {
             Some(w) if yes => Effects(vec![Effect::Write { files: w.files, then: w.then, overwrite: true }]),
             Some(_) => {
@@ -540,6 +631,50 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
             }
             None => Effects::none(),
         },
+    }
+}
+
+/// `current` with the named parameter set (`params::preset`) applied: every estimator setting from the
+/// preset, the choices made for this run kept — the calibration, method, orientation source, validation
+/// settings and the sensor position (the ones `Params::preset_name` does not compare). `None` for an
+/// unknown name.
+pub fn with_preset(current: &Params, name: &str) -> Option<Params> {
+    let mut p = crate::params::preset(name)?;
+    p.calibration = current.calibration;
+    p.method = current.method;
+    p.orientation = current.orientation.clone();
+    p.validation = current.validation.clone();
+    p.trajectory.sensor_position_in_foot_m = current.trajectory.sensor_position_in_foot_m;
+    Some(p)
+}
+
+/// What the calibration control shows for `mode` on the open dataset: the mode, and what is used
+/// instead when the dataset cannot do it (a single file has no calibration trials; a session may lack
+/// some). The estimator runs what this says.
+pub fn calibration_used(s: &AppState, mode: CalibrationMode) -> String {
+    let name = mode.as_str();
+    match s.dataset.as_ref().map(|d| d.calibration.as_ref()) {
+        None => name.to_string(),
+        Some(None) => match mode {
+            CalibrationMode::Dynamic => format!("{name} (walking used: no calibration trials)"),
+            CalibrationMode::Optical => format!("{name} (not possible: no mocap)"),
+            CalibrationMode::Fixture => format!("{name} (yaw {:.1}°, tilt from a still period)", s.fixture_yaw_deg),
+            CalibrationMode::Walking => format!("{name} (from the walk itself)"),
+            CalibrationMode::None => name.to_string(),
+        },
+        Some(Some(data)) => {
+            let used = data.supported_mode(mode);
+            if used == mode {
+                match mode {
+                    CalibrationMode::Fixture => {
+                        format!("{name} (yaw {:.1}°, session.toml)", data.fixture_yaw_offset_deg)
+                    }
+                    _ => name.to_string(),
+                }
+            } else {
+                format!("{name} ({} used: trials missing)", used.as_str())
+            }
+        }
     }
 }
 
@@ -670,16 +805,25 @@ pub fn forward_sign_holds(e: &Estimate, cal: &SensorToFoot) -> bool {
 
 /// Calibrate and estimate one dataset with `params` (the results' buffers in `buf` are reused).
 /// `cache` is the dynamic-calibration cache (see [`DynamicCalCache`]); `cal_runs` counts full calibrations.
+#[allow(clippy::too_many_arguments)]
 fn estimate_dataset(
     d: &Dataset,
     params: &Params,
     side: Side,
+    fixture_yaw_deg: f64,
     buf: &mut Estimate,
     cache: &mut Option<DynamicCalCache>,
     cal_runs: &mut u64,
 ) -> crate::Result<Vec<String>> {
     let Some(data) = &d.calibration else {
-        let a = analysis::analyze_signals(&d.imu_path, Default::default(), (*d.signals).clone(), side, params)?;
+        let a = analysis::analyze_signals_with_fixture_yaw(
+            &d.imu_path,
+            Default::default(),
+            (*d.signals).clone(),
+            side,
+            params,
+            fixture_yaw_deg,
+        )?;
         *buf = a.estimate;
         return Ok(a.warnings);
     };
@@ -750,7 +894,8 @@ pub fn recompute(s: &mut AppState) {
                 Some(Err(shared)) => (Estimate::empty(), Some(shared)),
                 None => (Estimate::empty(), None),
             };
-            match estimate_dataset(d, &s.params, side, &mut buf, &mut s.cal_cache, &mut s.calibration_runs) {
+            let yaw = s.fixture_yaw_deg;
+            match estimate_dataset(d, &s.params, side, yaw, &mut buf, &mut s.cal_cache, &mut s.calibration_runs) {
                 Ok(w) => Ok((buf, w)),
                 Err(e) => {
                     // Put the old result back (estimate_into fails before touching the buffers).
@@ -780,18 +925,23 @@ pub fn recompute(s: &mut AppState) {
 fn refresh_pinned(s: &mut AppState) {
     let (Some(d), Some(a)) = (&s.dataset, &mut s.pinned) else { return };
     let side = side_of(s.side_override, Some(d));
-    if a.signals.as_ref().is_some_and(|sig| Arc::ptr_eq(sig, &d.signals)) && a.side == side {
+    if a.signals.as_ref().is_some_and(|sig| Arc::ptr_eq(sig, &d.signals))
+        && a.side == side
+        && a.fixture_yaw_deg == s.fixture_yaw_deg
+    {
         return;
     }
     let mut buf = Estimate::empty();
     let mut cache = None;
     let mut runs = 0;
     let r = match a.params.validate() {
-        Ok(()) => estimate_dataset(d, &a.params, side, &mut buf, &mut cache, &mut runs).map_err(|e| e.to_string()),
+        Ok(()) => estimate_dataset(d, &a.params, side, s.fixture_yaw_deg, &mut buf, &mut cache, &mut runs)
+            .map_err(|e| e.to_string()),
         Err(e) => Err(e.to_string()),
     };
     a.signals = Some(d.signals.clone());
     a.side = side;
+    a.fixture_yaw_deg = s.fixture_yaw_deg;
     match r {
         Ok(_) => {
             a.estimate = Some(Arc::new(buf));

@@ -11,7 +11,9 @@ pub fn harness(app: Workbench) -> Harness<'static, Workbench> {
 
 /// Step until the background work (statistics on a thread) is done, then let the UI settle.
 pub fn settle(h: &mut Harness<'_, Workbench>) {
-    for _ in 0..400 {
+    // Up to a minute: a session's validation in a debug build on a loaded machine takes seconds.
+    let t0 = std::time::Instant::now();
+    while t0.elapsed() < std::time::Duration::from_secs(60) {
         h.run_steps(1);
         if !h.state().busy() {
             break;

@@ -1,0 +1,325 @@
+//! The drift-curve and statistics views, the parameter-set menu, the single-file fixture yaw and the DOT
+//! Server sensor picker, driven through AccessKit queries (egui_kittest, no GPU) on the bundled sample
+//! session P01 (simulated, with mocap), the gaitmap raw file and a two-sensor DOT Server file.
+#![cfg(feature = "gui")]
+
+mod guicommon;
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::{NodeT, Queryable};
+use fpalab::gui::state::{self, Command, View};
+use fpalab::gui::{load, Persisted, Workbench};
+use fpalab::model::Condition;
+use fpalab::params::CalibrationMode;
+use fpalab::workbench::derived;
+use std::path::{Path, PathBuf};
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// The sample session P01 with `trial` open and its background validation done.
+fn p01(trial: &str) -> Workbench {
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(repo("sample_sessions/P01")));
+    app.wait_for_background();
+    if app.core.state.dataset.as_ref().is_some_and(|d| d.trial != trial) {
+        let state::Source::Session(sess) = app.core.state.source.clone() else { panic!("not a session") };
+        app.open(load::Request::Trial { session: sess, trial: trial.into() });
+        app.wait_for_background();
+    }
+    assert_eq!(app.core.state.dataset.as_ref().unwrap().trial, trial);
+    assert!(app.core.state.results.error.is_none(), "{:?}", app.core.state.results.error);
+    app
+}
+
+fn view(h: &mut egui_kittest::Harness<'_, Workbench>, v: View) {
+    h.get_by_label(v.label()).click();
+    guicommon::settle(h);
+    assert_eq!(h.state().core.state.view, v);
+}
+
+#[test]
+fn drift_curve_marks_the_trials_condition_changes_and_fits_each_condition() {
+    let app = p01("10MIN");
+    let s = &app.core.state;
+    assert_eq!(s.dataset.as_ref().unwrap().condition, Condition::Mixed);
+    // The change lines are the validation's condition changes of this trial, not jumps in the optical FPA.
+    let v = app.core.stats.validation.clone().unwrap();
+    let report = v.trials.iter().find(|t| t.trial == "10MIN").unwrap();
+    assert_eq!(s.condition_changes_s, report.change_times_s);
+    assert_eq!(s.condition_changes_s.len(), 2, "three conditions in the 10-minute trial: {:?}", report.change_times_s);
+    let e = s.results.estimate.clone().unwrap();
+    let d = derived::trial_drift_of(s, &e);
+    // A trend per method and condition segment, each through enough bins, inside its segment.
+    assert_eq!(d.trends.len(), 6, "{:?} {:?}", d.trends, d.notes);
+    let mut edges = vec![f64::NEG_INFINITY];
+    edges.extend(&s.condition_changes_s);
+    edges.push(f64::INFINITY);
+    for t in &d.trends {
+        assert!(t.n_bins >= derived::MIN_TREND_BINS, "{t:?}");
+        assert!(edges.windows(2).any(|w| t.t0_s >= w[0] - 1e-9 && t.t1_s <= w[1] + 1e-9), "{t:?} crosses a change");
+    }
+    let bins0 = d.bins.clone();
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    view(&mut h, View::Drift);
+    // One legend entry per series: the curve, its bins and its three trends share one; the two change
+    // lines share one.
+    for name in ["PDP", "trajectory", "condition change"] {
+        let n = h.query_all_by_role_and_label(Role::CheckBox, name).count();
+        assert_eq!(n, 1, "legend entries named {name}");
+    }
+    let t0 = &d.trends[0];
+    h.get_by_label_contains(&format!("PDP {:.0}–{:.0} s: {:+.4} °/s", t0.t0_s, t0.t1_s, t0.slope_deg_per_s));
+    // It follows the parameters: another PDP window changes the PDP bins at once.
+    let mut p = h.state().core.state.params.clone();
+    p.pdp.hanning_span_s = 0.3;
+    h.state_mut().send(Command::SetParams(p));
+    guicommon::settle(&mut h);
+    let s = &h.state().core.state;
+    let d1 = derived::trial_drift_of(s, s.results.estimate.as_ref().unwrap());
+    assert_ne!(derived::drift_points(&d1.bins, "pdp"), derived::drift_points(&bins0, "pdp"));
+    // Exported like the other views, with the change lines and the per-condition trends.
+    let dir = tempfile::tempdir().unwrap();
+    h.state_mut().export_dir = Some(dir.path().to_path_buf());
+    h.get_by_label("Export view").click();
+    guicommon::settle(&mut h);
+    let svg = std::fs::read_to_string(dir.path().join("P01_10MIN_drift-curve.svg")).unwrap();
+    assert!(svg.contains("condition change") && svg.contains("PDP trend per condition"));
+    assert!(dir.path().join("P01_10MIN_drift-curve.png").exists());
+}
+
+#[test]
+fn a_single_condition_trial_has_no_change_lines_and_offers_the_ten_minute_trial() {
+    let mut h = guicommon::harness(p01("NW"));
+    guicommon::settle(&mut h);
+    assert!(h.state().core.state.condition_changes_s.is_empty());
+    view(&mut h, View::Drift);
+    assert_eq!(h.query_all_by_role_and_label(Role::CheckBox, "condition change").count(), 0);
+    h.get_by_label_contains("meant for the 10-minute trial");
+    h.get_by_label("open 10MIN").click();
+    guicommon::settle(&mut h);
+    assert_eq!(h.state().core.state.dataset.as_ref().unwrap().trial, "10MIN");
+    assert_eq!(h.state().core.state.condition_changes_s.len(), 2);
+}
+
+#[test]
+fn statistics_are_table_10_1_with_validates_numbers_and_cells() {
+    let app = p01("NW");
+    let s = &app.core.state;
+    let e = s.results.estimate.clone().unwrap();
+    let v = app.core.stats.validation.clone().unwrap();
+    // The live rows of the trial are `validate`'s rows of the same strides: same n, same numbers (the
+    // live table used to leave out every flagged stride, `validate` only across-gap / invalid samples).
+    let cal = s.params.calibration.as_str();
+    let trial_steps: Vec<_> = v.steps.iter().filter(|r| r.trial == "NW" && r.calibration == cal).cloned().collect();
+    let want = derived::trial_summary(&trial_steps);
+    let live = derived::live_summary(s, &e);
+    assert!(!live.is_empty());
+    let key = |r: &fpalab::validate::summary::SummaryRow| (r.method.clone(), r.condition.clone(), r.n_steps);
+    assert_eq!(live.iter().map(key).collect::<Vec<_>>(), want.iter().map(key).collect::<Vec<_>>());
+    for (a, b) in live.iter().zip(&want) {
+        assert!((a.mean_diff_deg - b.mean_diff_deg).abs() < 1e-12 && (a.rmse_deg - b.rmse_deg).abs() < 1e-12);
+    }
+    // The session table's cells are the ones `stats.txt` prints (one computation, validate::table).
+    let validation = fpalab::validate::finish(vec![(*v).clone()], &s.params);
+    let txt = fpalab::validate::report::stats_text(&validation);
+    let blocks = fpalab::validate::table::table_10_1(&app.core.stats.summary);
+    assert!(blocks.len() >= 3, "optical, dynamic, fixture");
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    view(&mut h, View::Statistics);
+    // A block per calibration, in the trial's live table and in the session's.
+    assert_eq!(h.query_all_by_label("Dynamic Calibration Method").count(), 2);
+    h.get_by_label_contains("walking = natural, toe-in and toe-out pooled");
+    let row = &blocks[1].rows[0];
+    let cells = row.cells();
+    assert!(txt.contains(&cells[0]) && txt.contains(&cells[2]), "{txt}");
+    let line = txt.lines().find(|l| l.contains(&cells[0]) && l.contains(&cells[2]) && l.contains(&cells[3]));
+    assert!(line.is_some(), "a stats.txt line with {cells:?}");
+    for c in &cells[2..] {
+        assert!(h.query_all_by_label(c).next().is_some(), "cell {c} shown");
+    }
+}
+
+#[test]
+fn without_an_optical_reference_the_statistics_give_imu_only_figures() {
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(repo("tests/data/gaitmap/imu_sample.csv")));
+    app.wait_for_background();
+    let s = &app.core.state;
+    let e = s.results.estimate.clone().unwrap();
+    let rows = derived::imu_only_summary(s, &e);
+    let clean = e.strides.iter().filter(|st| st.flags.is_empty() && st.fpa_pdp_deg.is_some()).count();
+    assert_eq!(rows[0].method, "pdp");
+    assert_eq!(rows[0].n, clean);
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    view(&mut h, View::Statistics);
+    h.get_by_label_contains("IMU only");
+    assert!(h.query_all_by_label(&rows[0].n.to_string()).next().is_some());
+    assert!(h.query_all_by_label(&format!("{:.2}", rows[0].mean_deg)).next().is_some());
+    assert!(h.query_by_label_contains("load a session with mocap").is_none());
+}
+
+#[test]
+fn invalid_parameters_keep_the_last_validation_and_say_so() {
+    let mut h = guicommon::harness(p01("NW"));
+    guicommon::settle(&mut h);
+    let before = h.state().core.stats.validation.clone().unwrap();
+    let hash0 = h.state().core.stats.params_hash.clone();
+    assert_eq!(hash0, h.state().core.state.params.hash_hex());
+    let mut p = h.state().core.state.params.clone();
+    p.pdp.hanning_span_s = 0.0;
+    h.state_mut().send(Command::SetParams(p));
+    assert!(h.state().core.stats.job.is_none(), "no validation starts on invalid parameters");
+    guicommon::settle(&mut h);
+    let after = h.state().core.stats.validation.clone().unwrap();
+    assert!(std::sync::Arc::ptr_eq(&before, &after), "the last valid validation stays");
+    h.get_by_label("last valid results");
+    view(&mut h, View::Statistics);
+    h.get_by_label_contains(&format!("The tables show the last valid results (parameters {hash0}"));
+    // Fixed: it runs again.
+    h.get_by_label("reset all").click();
+    guicommon::settle(&mut h);
+    assert!(!std::sync::Arc::ptr_eq(&before, h.state().core.stats.validation.as_ref().unwrap()));
+    h.get_by_label("up to date");
+}
+
+#[test]
+fn points_keep_their_colour_while_a_new_validation_is_pending() {
+    let app = p01("NW");
+    let n_excluded = |s: &state::AppState| derived::per_stride_reference(s).1.iter().filter(|x| x.is_some()).count();
+    let before = n_excluded(&app.core.state);
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    // The walking calibration is not in the validation made before (optical, dynamic, fixture): until the
+    // new one arrives the strides keep the reference they had instead of all turning "no optical stride".
+    let mut p = h.state().core.state.params.clone();
+    p.calibration = CalibrationMode::Walking;
+    h.state_mut().send(Command::SetParams(p));
+    assert!(h.state().core.stats.job.is_some());
+    let s = &h.state().core.state;
+    assert!(s.reference_pending);
+    let (_, exc) = derived::per_stride_reference(s);
+    assert!(exc.iter().flatten().all(|x| !x.contains("no optical stride")), "{exc:?}");
+    assert!(n_excluded(s) <= before + 2, "{} excluded while pending, {before} before", n_excluded(s));
+    guicommon::settle(&mut h);
+    let s = &h.state().core.state;
+    assert!(!s.reference_pending);
+    assert!(s.dataset.as_ref().unwrap().reference.as_ref().is_some_and(|r| r.iter().any(|r| r.fpa_deg.is_some())));
+}
+
+#[test]
+fn a_parameter_set_applies_from_the_menu_and_keeps_the_run_choices() {
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Demo { duration_s: 30.0 });
+    app.wait_for_load();
+    app.core.state.params.calibration = CalibrationMode::Walking;
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    let shown =
+        |h: &egui_kittest::Harness<'_, Workbench>| h.get_by_role_and_label(Role::ComboBox, "parameter set").value();
+    assert_eq!(shown(&h).as_deref(), Some("heijs2023"));
+    for name in ["fpalab", "tan2021"] {
+        h.get_by_role_and_label(Role::ComboBox, "parameter set").click();
+        h.run();
+        h.get_by_label(name).click();
+        guicommon::settle(&mut h);
+        let p = &h.state().core.state.params;
+        assert_eq!(p.preset_name(), Some(name));
+        assert_eq!(p.calibration, CalibrationMode::Walking, "the calibration chosen stays");
+        assert_eq!(shown(&h).as_deref(), Some(name));
+    }
+    assert_eq!(h.state().core.state.params.pdp.hanning_span_s, 0.29);
+    // An edit makes it "custom".
+    let mut p = h.state().core.state.params.clone();
+    p.stance.gyr_norm_max_dps = 77.0;
+    h.state_mut().send(Command::SetParams(p));
+    guicommon::settle(&mut h);
+    assert_eq!(shown(&h).as_deref(), Some("custom"));
+    // The fpalab set's corrected PDP has its own control.
+    h.get_by_role_and_label(Role::ComboBox, "parameter set").click();
+    h.run();
+    h.get_by_label("fpalab").click();
+    guicommon::settle(&mut h);
+    assert_eq!(
+        h.get_by_label("at the metatarsal heads").accesskit_node().toggled(),
+        Some(egui::accesskit::Toggled::True)
+    );
+}
+
+#[test]
+fn a_single_files_fixture_yaw_is_set_in_the_panel_and_used() {
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(repo("tests/data/gaitmap/imu_sample.csv")));
+    app.wait_for_load();
+    let mut p = app.core.state.params.clone();
+    p.calibration = CalibrationMode::Fixture;
+    app.send(Command::SetParams(p));
+    let traj = |s: &state::AppState| -> Vec<f64> {
+        s.results.estimate.as_ref().unwrap().strides.iter().filter_map(|st| st.fpa_traj_deg).collect()
+    };
+    let fpa0 = traj(&app.core.state);
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    let shown =
+        |h: &egui_kittest::Harness<'_, Workbench>| h.get_by_role_and_label(Role::ComboBox, "calibration").value();
+    assert_eq!(shown(&h).as_deref(), Some("fixture (yaw 0.0°, tilt from a still period)"));
+    h.get_by_role_and_label(Role::SpinButton, "fixture yaw").click();
+    h.run();
+    for c in "10".chars() {
+        h.event(egui::Event::Text(c.to_string()));
+        h.run();
+    }
+    h.key_press(egui::Key::Enter);
+    guicommon::settle(&mut h);
+    let s = &h.state().core.state;
+    assert_eq!(s.fixture_yaw_deg, 10.0);
+    assert!(
+        s.results.warnings.iter().any(|w| w.contains("fixture calibration (yaw 10.0°)")),
+        "{:?}",
+        s.results.warnings
+    );
+    assert_eq!(shown(&h).as_deref(), Some("fixture (yaw 10.0°, tilt from a still period)"));
+    // A yaw of the sensor in the foot turns every stride's FPA by about that much.
+    let fpa1 = traj(&h.state().core.state);
+    assert_eq!(fpa0.len(), fpa1.len());
+    let shift: Vec<f64> = fpa0.iter().zip(&fpa1).map(|(a, b)| (b - a).abs()).collect();
+    let mean = shift.iter().sum::<f64>() / shift.len() as f64;
+    assert!((mean - 10.0).abs() < 1.0, "mean |ΔFPA| {mean}°");
+}
+
+#[test]
+fn a_dot_server_file_with_two_sensors_asks_which_and_switches() {
+    let path = repo("tests/data/dot_server/two_sensors_extended_quaternion.csv");
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(path.clone()));
+    app.wait_for_load();
+    // Nothing is loaded until a sensor is chosen; both are listed.
+    assert!(app.core.state.dataset.is_none());
+    assert_eq!(app.core.state.imu_sensors.len(), 2);
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    h.get_by_label_contains("2 sensors in this file: choose");
+    h.get_by_role_and_label(Role::ComboBox, "sensor").click();
+    h.run();
+    h.get_by_label_contains("D4:22:CD:00:06:1A").click();
+    guicommon::settle(&mut h);
+    let s = &h.state().core.state;
+    assert_eq!(s.imu_sensor.as_deref(), Some("D4:22:CD:00:06:1A"));
+    let d = s.dataset.as_ref().expect("the chosen sensor is open");
+    assert!(d.label.contains("sensor D4:22:CD:00:06:1A"), "{}", d.label);
+    assert_eq!(d.signals.time_s.len(), 110);
+    assert_eq!(h.get_by_role_and_label(Role::ComboBox, "sensor").value().as_deref(), Some("D4:22:CD:00:06:1A"));
+    // Switch to the other one.
+    h.get_by_role_and_label(Role::ComboBox, "sensor").click();
+    h.run();
+    h.get_by_label_contains("D4:22:CD:00:05:E2").click();
+    guicommon::settle(&mut h);
+    let s = &h.state().core.state;
+    assert_eq!(s.imu_sensor.as_deref(), Some("D4:22:CD:00:05:E2"));
+    assert_eq!(s.imu_sensors.len(), 2);
+    assert!(s.dataset.as_ref().unwrap().signals.time_s.len() >= 120);
+}

@@ -238,7 +238,9 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     // One grid for every section, so the columns line up from [stance] to [validation].
     egui::Grid::new("params").num_columns(5).striped(true).show(ui, |ui| {
         for sec in sections {
-            ui.label(egui::RichText::new(format!("[{sec}]")).monospace().strong());
+            // Root keys (before any section in the TOML) have no section name.
+            let head = if sec.is_empty() { "(top level)".to_string() } else { format!("[{sec}]") };
+            ui.label(egui::RichText::new(head).monospace().strong());
             ui.end_row();
             for spec in SPECS.iter().filter(|s| section(s.key) == sec) {
                 // Labels keep to a fixed width (cut, whole on hover) so the panel fits a 1100 px window.

@@ -294,14 +294,13 @@ pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
                 }
             }
             for t in &changes {
-                pu.vline(
-                    egui_plot::VLine::new("condition change", *t)
-                        .color(egui::Color32::from_rgb(230, 140, 40))
-                        .width(1.5),
-                );
+                pu.vline(egui_plot::VLine::new("condition change", *t).color(CHANGE).width(2.5));
             }
         });
 }
+
+/// The condition-change lines: a grey apart from the methods' colours (trajectory is orange).
+const CHANGE: egui::Color32 = egui::Color32::from_rgb(170, 170, 190);
 
 /// `PDP` | `trajectory`, as the legends name the methods.
 fn method_label(m: &str) -> &'static str {

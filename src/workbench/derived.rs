@@ -54,13 +54,19 @@ pub fn reference_of(s: &AppState, e: &Estimate) -> (Vec<Option<f64>>, Vec<Option
         let r = refs.as_ref().and_then(|r| state::reference_for(r, st));
         opt.push(r.and_then(|r| r.fpa_deg));
         let mut why: Vec<String> = Vec::new();
-        if !st.is_clean() {
-            // `recovered` is informative (validate keeps such strides): not a reason to leave one out.
-            let flags: Vec<StrideFlag> = st.flags.iter().copied().filter(|f| *f != StrideFlag::Recovered).collect();
+        // A recovered stride is a clean one (`Stride::is_clean`); the other flags grey it.
+        let flags: Vec<StrideFlag> = st.flags.iter().copied().filter(|f| *f != StrideFlag::Recovered).collect();
+        if !flags.is_empty() {
             why.push(flags_to_string(&flags));
         }
-        if let Some(x) = r.and_then(|r| r.excluded.clone()) {
-            why.push(x);
+        // The validation's reasons, less the ones that repeat the stride's own flags under another name.
+        let repeats = crate::validate::matching::flag_exclusions(&flags);
+        if let Some(x) = r.and_then(|r| r.excluded.as_deref()) {
+            let rest: Vec<&str> =
+                x.split(';').filter(|w| !w.is_empty() && !repeats.iter().any(|e| e.as_str() == *w)).collect();
+            if !rest.is_empty() {
+                why.push(rest.join(";"));
+            }
         }
         // While a new validation is on its way the reference may not cover a changed stride yet: no
         // reason then (the stride is drawn as it is, the view says the reference is updating).

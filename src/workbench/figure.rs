@@ -271,7 +271,7 @@ pub fn view_figure(s: &AppState, view: View, frame: Frame3d) -> Option<Figure> {
                 pnl.vspans.push(VSpan {
                     x0: t - 0.5 * w,
                     x1: t + 0.5 * w,
-                    color: Rgb(230, 140, 40),
+                    color: Rgb(150, 150, 170),
                     label: if k == 0 { "condition change".into() } else { String::new() },
                 });
             }

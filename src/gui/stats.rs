@@ -234,27 +234,34 @@ pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         ui.label("The drift curve needs an optical reference (a session with mocap, or the demo).");
         return;
     }
-    // The trends in words: slope per condition segment.
-    ui.horizontal_wrapped(|ui| {
+    // The trends in words: one row per set and method, one cell per condition segment.
+    egui::Grid::new("drift_trends").num_columns(4).spacing([16.0, 2.0]).show(ui, |ui| {
         for (set, d, _) in &sets {
-            for t in &d.trends {
-                ui.label(format!(
-                    "{set}{} {:.0}–{:.0} s: {:+.4} °/s ({:+.2} °/min, {} bins)",
-                    method_label(&t.method),
-                    t.t0_s,
-                    t.t1_s,
-                    t.slope_deg_per_s,
-                    t.slope_deg_per_s * 60.0,
-                    t.n_bins
-                ));
-                ui.separator();
+            for m in crate::validate::summary::METHODS {
+                let mine: Vec<_> = d.trends.iter().filter(|t| t.method == m).collect();
+                if mine.is_empty() {
+                    continue;
+                }
+                ui.strong(format!("{set}{} trend", method_label(m)));
+                for t in mine {
+                    ui.label(format!(
+                        "{} {:.0}–{:.0} s: {:+.4} °/s ({:+.2} °/min, {} bins)",
+                        method_label(m),
+                        t.t0_s,
+                        t.t1_s,
+                        t.slope_deg_per_s,
+                        t.slope_deg_per_s * 60.0,
+                        t.n_bins
+                    ));
+                }
+                ui.end_row();
             }
         }
-        ui.weak(format!(
-            "bins of {bin} s by stride start; a trend per condition segment of ≥ {} bins",
-            derived::MIN_TREND_BINS
-        ));
     });
+    ui.weak(format!(
+        "bins of {bin} s by stride start; a trend line per condition segment of ≥ {} bins",
+        derived::MIN_TREND_BINS
+    ));
     let notes: Vec<String> =
         sets.iter().flat_map(|(set, d, _)| d.notes.iter().map(move |n| format!("{set}{n}"))).collect();
     if !notes.is_empty() {

@@ -234,38 +234,58 @@ pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         ui.label("The drift curve needs an optical reference (a session with mocap, or the demo).");
         return;
     }
-    // The trends in words: one row per set and method, one cell per condition segment.
-    egui::Grid::new("drift_trends").num_columns(4).spacing([16.0, 2.0]).show(ui, |ui| {
-        for (set, d, _) in &sets {
-            for m in crate::validate::summary::METHODS {
-                let mine: Vec<_> = d.trends.iter().filter(|t| t.method == m).collect();
-                if mine.is_empty() {
-                    continue;
-                }
-                ui.strong(format!("{set}{} trend", method_label(m)));
-                for t in mine {
-                    ui.label(format!(
-                        "{} {:.0}–{:.0} s: {:+.4} °/s ({:+.2} °/min, {} bins)",
-                        method_label(m),
+    // The trends in words: one row per set and method, one cell per condition segment (in a small cell
+    // of the all-views grid only on hover, so the plot keeps its height).
+    let small = ui.available_width() < 600.0;
+    if small {
+        let text: Vec<String> = sets
+            .iter()
+            .flat_map(|(set, d, _)| {
+                d.trends.iter().map(move |t| {
+                    format!(
+                        "{set}{} {:.0}–{:.0} s: {:+.2} °/min",
+                        method_label(&t.method),
                         t.t0_s,
                         t.t1_s,
-                        t.slope_deg_per_s,
-                        t.slope_deg_per_s * 60.0,
-                        t.n_bins
-                    ));
+                        t.slope_deg_per_s * 60.0
+                    )
+                })
+            })
+            .collect();
+        ui.weak(format!("{} trend lines (hover for slopes)", text.len())).on_hover_text(text.join("\n"));
+    } else {
+        egui::Grid::new("drift_trends").num_columns(4).spacing([16.0, 2.0]).show(ui, |ui| {
+            for (set, d, _) in &sets {
+                for m in crate::validate::summary::METHODS {
+                    let mine: Vec<_> = d.trends.iter().filter(|t| t.method == m).collect();
+                    if mine.is_empty() {
+                        continue;
+                    }
+                    ui.strong(format!("{set}{} trend", method_label(m)));
+                    for t in mine {
+                        ui.label(format!(
+                            "{} {:.0}–{:.0} s: {:+.4} °/s ({:+.2} °/min, {} bins)",
+                            method_label(m),
+                            t.t0_s,
+                            t.t1_s,
+                            t.slope_deg_per_s,
+                            t.slope_deg_per_s * 60.0,
+                            t.n_bins
+                        ));
+                    }
+                    ui.end_row();
                 }
-                ui.end_row();
             }
+        });
+        ui.weak(format!(
+            "bins of {bin} s by stride start; a trend line per condition segment of ≥ {} bins",
+            derived::MIN_TREND_BINS
+        ));
+        let notes: Vec<String> =
+            sets.iter().flat_map(|(set, d, _)| d.notes.iter().map(move |n| format!("{set}{n}"))).collect();
+        if !notes.is_empty() {
+            ui.weak(notes.join(" · "));
         }
-    });
-    ui.weak(format!(
-        "bins of {bin} s by stride start; a trend line per condition segment of ≥ {} bins",
-        derived::MIN_TREND_BINS
-    ));
-    let notes: Vec<String> =
-        sets.iter().flat_map(|(set, d, _)| d.notes.iter().map(move |n| format!("{set}{n}"))).collect();
-    if !notes.is_empty() {
-        ui.weak(notes.join(" · "));
     }
     if mixed && s.condition_changes_s.is_empty() {
         ui.weak("condition changes: none found yet (they come from the validation: mocap events or the optical FPA)");

@@ -260,7 +260,7 @@ pub enum Command {
     /// The user's answer to the pending "overwrite?" question ([`AppState::pending_write`]).
     AnswerOverwrite(bool),
     /// Apply the named parameter set (`params::PRESETS`), keeping the per-run choices (see
-    /// [`with_preset`]).
+    /// [`super::param_edit::with_preset`]).
     ApplyPreset(String),
     /// The fixture's yaw offset for a single file, degrees ([`AppState::fixture_yaw_deg`]).
     SetFixtureYaw(f64),
@@ -567,7 +567,7 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
         Command::SaveParamsTo(path) => Effects(vec![Effect::WriteParams(path)]),
         Command::ExportSteps { dir } => Effects(vec![Effect::ExportSteps(dir)]),
         Command::ExportFigure { dir, view, frame } => Effects(vec![Effect::ExportFigure { dir, view, frame }]),
-        Command::ApplyPreset(name) => match with_preset(&s.params, &name) {
+        Command::ApplyPreset(name) => match super::param_edit::with_preset(&s.params, &name) {
             Some(p) => {
                 s.messages.push(Message::info(format!("parameter set {name} applied")));
                 apply(s, Command::SetParams(p))
@@ -632,20 +632,6 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
             None => Effects::none(),
         },
     }
-}
-
-/// `current` with the named parameter set (`params::preset`) applied: every estimator setting from the
-/// preset, the choices made for this run kept — the calibration, method, orientation source, validation
-/// settings and the sensor position (the ones `Params::preset_name` does not compare). `None` for an
-/// unknown name.
-pub fn with_preset(current: &Params, name: &str) -> Option<Params> {
-    let mut p = crate::params::preset(name)?;
-    p.calibration = current.calibration;
-    p.method = current.method;
-    p.orientation = current.orientation.clone();
-    p.validation = current.validation.clone();
-    p.trajectory.sensor_position_in_foot_m = current.trajectory.sensor_position_in_foot_m;
-    Some(p)
 }
 
 /// What the calibration control shows for `mode` on the open dataset: the mode, and what is used

@@ -8,7 +8,7 @@
 //! unwrapped at the 2^32 wrap), s since the first sample.
 
 use super::text::{self, Text};
-use super::xsens::{self, Table, Vendor};
+use super::xsens::{self, PreambleLine, Table, Vendor};
 use crate::error::{Error, Result};
 use crate::model::{ImuRecording, SourceInfo};
 use std::path::Path;
@@ -42,50 +42,32 @@ fn parse_impl(path: &Path, bytes: &[u8], allow_fast: bool) -> Result<ImuRecordin
         source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect: Vec::new() },
         ..Default::default()
     };
-    let mut preamble = 0usize;
     let mut stated_rate = None;
     let mut sep_line = None;
-    let mut header = None;
-    for (ln, line) in lines.by_ref() {
-        if is_header_line(line) {
-            header = Some((ln, line));
-            break;
-        }
-        preamble += 1;
-        let l = line.trim();
-        if let Some(s) = l.strip_prefix("sep=") {
-            sep_line = Some(s.to_string());
-            continue;
-        }
-        if l.trim_matches(',').trim().is_empty() {
-            continue;
-        }
-        match l.split_once(':') {
-            Some((k, v)) if !k.trim().is_empty() && !k.contains(',') => {
-                let key = k.trim().to_string();
-                let value = v.trim().trim_matches(|c: char| c == ',' || c == ' ').to_string();
+    let (preamble, header) = xsens::read_preamble(lines.by_ref(), is_header_line, |ln, line, kind| {
+        match kind {
+            PreambleLine::Sep(s) => sep_line = Some(s.to_string()),
+            PreambleLine::Blank => {}
+            PreambleLine::KeyValue(key, value) => {
                 if key.eq_ignore_ascii_case("OutputRate") {
-                    stated_rate = text::leading_number(&value);
+                    stated_rate = text::leading_number(value);
                     if stated_rate.is_none() {
                         return Err(Error::parse(
                             path,
                             ln,
                             line.find(':').map(|p| text::column_of(line, p + 1)).unwrap_or(1),
-                            format!("OutputRate: expected a rate such as `60Hz`, found {}", text::show(&value)),
+                            format!("OutputRate: expected a rate such as `60Hz`, found {}", text::show(value)),
                         ));
                     }
                 }
-                rec.metadata.insert(key, value);
+                rec.metadata.insert(key.to_string(), value.to_string());
             }
-            _ => {
-                let key = if l.starts_with('©') || l.contains("Xsens") { "copyright" } else { "note" };
-                rec.metadata.entry(key.to_string()).or_insert_with(|| l.trim_matches(',').to_string());
+            PreambleLine::Note(key, note) => {
+                rec.metadata.entry(key.to_string()).or_insert_with(|| note.to_string());
             }
         }
-        if preamble > 64 {
-            break;
-        }
-    }
+        Ok(())
+    })?;
     let Some((header_ln, header_line)) = header else {
         return Err(Error::parse(
             path,

@@ -29,9 +29,10 @@
 //! free acceleration).
 
 use super::text::{self, column_of, parse_f64, show, Text};
+use super::xsens::{self, CellValue, GroupLayout, GroupRows, PreambleLine, RowError};
+use super::xsens::{ACC, EULER, FREE_ACC as FREE, GYR, MAG, N_GROUPS, QUAT, WIDTH};
 use crate::error::{Error, Result};
 use crate::model::{Gap, ImuRecording, SourceInfo};
-use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use std::path::Path;
 
 /// Format name shown to users.
@@ -74,17 +75,19 @@ pub struct SensorSummary {
     pub lost_samples: u64,
 }
 
-// Column groups.
-const QUAT: usize = 0;
-const EULER: usize = 1;
-const FREE: usize = 2;
-const ACC: usize = 3;
-const GYR: usize = 4;
-const MAG: usize = 5;
-const N_GROUPS: usize = 6;
-const WIDTH: [usize; N_GROUPS] = [4, 3, 3, 3, 3, 3];
-const GROUP_NAME: [&str; N_GROUPS] =
-    ["Quaternion_w..z", "Euler_x..z", "FreeAcc_x..z", "Acc_x..z", "Gyr_x..z", "Mag_x..z"];
+// The column groups of this format (the DOT readers' groups, `io::xsens`), as its header names them.
+const GROUPS: [(usize, &str); 6] = [
+    (QUAT, "Quaternion_w..z"),
+    (EULER, "Euler_x..z"),
+    (FREE, "FreeAcc_x..z"),
+    (ACC, "Acc_x..z"),
+    (GYR, "Gyr_x..z"),
+    (MAG, "Mag_x..z"),
+];
+
+fn group_name(g: usize) -> &'static str {
+    GROUPS.iter().find(|x| x.0 == g).map_or("?", |x| x.1)
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Col {
@@ -142,13 +145,11 @@ struct Sensor {
     /// Timestamp, µs, and the line it came from.
     ts_us: Vec<f64>,
     last_line: usize,
-    data: [Vec<f64>; N_GROUPS],
-    valid: Vec<bool>,
+    /// The data groups, built as the DOT readers build them.
+    rows: GroupRows,
     clip_acc_samples: usize,
     clip_gyr_samples: usize,
     status_nonzero: usize,
-    empty_cell_samples: usize,
-    zero_quat_samples: usize,
 }
 
 /// Everything read from a file: preamble metadata, dialect notes, the columns, every sensor.
@@ -159,7 +160,7 @@ struct Parsed {
     address_col: usize,
     names: Vec<String>,
     ignored: Vec<String>,
-    present: [bool; N_GROUPS],
+    groups: GroupLayout,
     has_clip: bool,
     has_status: bool,
     extra_field_rows: usize,
@@ -171,37 +172,14 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
     let mut lines = text::lines(&t.text);
     let mut metadata = Vec::new();
     let mut dialect = Vec::new();
-    let mut preamble = 0usize;
-    let mut header = None;
-    for (ln, line) in lines.by_ref() {
-        if is_header_line(line) {
-            header = Some((ln, line));
-            break;
+    let (preamble, header) = xsens::read_preamble(lines.by_ref(), is_header_line, |_, _, kind| {
+        match kind {
+            PreambleLine::Sep(s) => dialect.push(format!("`sep={s}` line")),
+            PreambleLine::Blank => {}
+            PreambleLine::KeyValue(k, v) | PreambleLine::Note(k, v) => metadata.push((k.to_string(), v.to_string())),
         }
-        preamble += 1;
-        let l = line.trim();
-        if let Some(s) = l.strip_prefix("sep=") {
-            dialect.push(format!("`sep={s}` line"));
-            continue;
-        }
-        if l.trim_matches(',').trim().is_empty() {
-            continue;
-        }
-        // `Key:,value` where the value may itself hold commas (`StartTime:,Fri, 18 Dec 2026 …`).
-        match l.split_once(':') {
-            Some((k, v)) if !k.trim().is_empty() && !k.contains(',') => {
-                let value = v.trim().strip_prefix(',').unwrap_or(v.trim()).trim().trim_end_matches(',').to_string();
-                metadata.push((k.trim().to_string(), value));
-            }
-            _ => {
-                let key = if l.starts_with('©') || l.contains("Xsens") { "copyright" } else { "note" };
-                metadata.push((key.to_string(), l.trim_matches(',').to_string()));
-            }
-        }
-        if preamble > 64 {
-            break;
-        }
-    }
+        Ok(())
+    })?;
     let Some((header_ln, header_line)) = header else {
         return Err(Error::parse(
             path,
@@ -228,7 +206,7 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
     let names: Vec<String> = fields.iter().map(|f| f.1.to_string()).collect();
     let hcol = |i: usize| column_of(header_line, fields.get(i).map(|f| f.0).unwrap_or(0));
     let (mut ts_idx, mut addr_idx, mut status_idx, mut clip_acc_idx, mut clip_gyr_idx) = (None, None, None, None, None);
-    let mut slot = [[None::<usize>; 4]; N_GROUPS];
+    let mut slot = [[None::<usize>; 9]; N_GROUPS];
     let mut ignored = Vec::new();
     for (i, name) in names.iter().enumerate() {
         let target = match map_name(name) {
@@ -259,7 +237,7 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
     };
     let address_col = hcol(addr_idx);
     let mut present = [false; N_GROUPS];
-    for g in 0..N_GROUPS {
+    for (g, name) in GROUPS {
         let have = slot[g][..WIDTH[g]].iter().filter(|s| s.is_some()).count();
         if have == WIDTH[g] {
             present[g] = true;
@@ -269,12 +247,13 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
                 header_ln,
                 1,
                 format!(
-                    "missing required column(s) of the {} group: the header has {have} of its {} columns",
-                    GROUP_NAME[g], WIDTH[g]
+                    "missing required column(s) of the {name} group: the header has {have} of its {} columns",
+                    WIDTH[g]
                 ),
             ));
         }
     }
+    let groups = GroupLayout { slot, present, gyr_scale: std::f64::consts::PI / 180.0 };
     if !present.iter().any(|&p| p) {
         return Err(Error::parse(
             path,
@@ -297,8 +276,6 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
 
     let mut sensors: Vec<Sensor> = Vec::new();
     let mut extra_field_rows = 0usize;
-    let mut vals = [0.0f64; 4];
-    let deg = std::f64::consts::PI / 180.0;
     for (ln, line) in lines {
         if line.trim().trim_matches(',').is_empty() {
             continue;
@@ -362,59 +339,28 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
         }
         s.ts_us.push(ts);
         s.last_line = ln;
-        let mut row_valid = true;
-        let mut row_empty = false;
-        for g in 0..N_GROUPS {
-            if !present[g] {
-                continue;
+        let cell = |i: usize| {
+            let c = fields[i].1;
+            if c.is_empty() {
+                CellValue::Empty
+            } else {
+                parse_f64(c).map_or(CellValue::Bad, CellValue::Number)
             }
-            let w = WIDTH[g];
-            let mut empty = false;
-            for (kk, v) in vals.iter_mut().enumerate().take(w) {
-                let i = slot[g][kk].unwrap_or(0);
-                let cell = fields[i].1;
-                match parse_f64(cell) {
-                    _ if cell.is_empty() => empty = true,
-                    Some(x) if x.is_finite() => *v = x,
-                    Some(_) if g == QUAT => {
-                        return Err(cell_err(i, "a finite number (NaN or infinity in an orientation)"))
-                    }
-                    Some(_) => empty = true,
-                    None => return Err(cell_err(i, "a number")),
-                }
-            }
-            if empty {
-                row_empty = true;
-                row_valid = false;
-                vals = [0.0; 4];
-                if g == QUAT {
-                    vals[0] = 1.0;
-                }
-            } else if g == QUAT {
-                let n = vals.iter().map(|v| v * v).sum::<f64>().sqrt();
-                if n == 0.0 {
-                    row_valid = false;
-                    s.zero_quat_samples += 1;
-                    vals = [1.0, 0.0, 0.0, 0.0];
-                } else if (n - 1.0).abs() > QUAT_NORM_TOLERANCE {
-                    let i = slot[g][0].unwrap_or(0);
-                    return Err(Error::parse(
-                        path,
-                        ln,
-                        column_of(line, fields[i].0),
-                        format!(
-                            "columns Quaternion_w..z: expected a unit quaternion (norm 1 ± {QUAT_NORM_TOLERANCE}), found norm {n:.6}"
-                        ),
-                    ));
-                } else {
-                    for v in vals.iter_mut() {
-                        *v /= n;
-                    }
-                }
-            }
-            let scale = if g == GYR { deg } else { 1.0 };
-            s.data[g].extend(vals[..w].iter().map(|v| v * scale));
-        }
+        };
+        s.rows.push(&groups, cell).map_err(|e| match e {
+            RowError::QuatNorm { g, n } => Error::parse(
+                path,
+                ln,
+                column_of(line, fields[groups.slot[g][0].unwrap_or(0)].0),
+                format!(
+                    "columns {}: expected a unit quaternion (norm 1 ± {QUAT_NORM_TOLERANCE}), found norm {n:.6}",
+                    group_name(g)
+                ),
+            ),
+            RowError::Cell(i, expected) => cell_err(i, expected),
+            // No time or matrix columns are read through the groups here.
+            _ => cell_err(ts_idx, "a valid row"),
+        })?;
         let nonzero = |idx: Option<usize>| {
             idx.and_then(|i| fields.get(i)).is_some_and(|f| !f.1.is_empty() && parse_f64(f.1).is_some_and(|v| v != 0.0))
         };
@@ -427,10 +373,6 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
         if nonzero(status_idx) {
             s.status_nonzero += 1;
         }
-        if row_empty {
-            s.empty_cell_samples += 1;
-        }
-        s.valid.push(row_valid);
     }
     if sensors.is_empty() {
         return Err(Error::parse(
@@ -447,7 +389,7 @@ fn parse_all(path: &Path, bytes: &[u8]) -> Result<Parsed> {
         address_col,
         names,
         ignored,
-        present,
+        groups,
         has_clip: clip_acc_idx.is_some() || clip_gyr_idx.is_some(),
         has_status: status_idx.is_some(),
         extra_field_rows,
@@ -572,44 +514,9 @@ pub fn parse(path: &Path, bytes: &[u8], sensor: Option<&str>) -> Result<ImuRecor
     if p.has_status {
         rec.metadata.insert("status_nonzero_samples".into(), s.status_nonzero.to_string());
     }
-    if s.zero_quat_samples > 0 {
-        rec.metadata
-            .insert("invalid.zero_quaternion".into(), format!("{} sample(s) marked invalid", s.zero_quat_samples));
-    }
-    if s.empty_cell_samples > 0 {
-        rec.metadata.insert(
-            "invalid.empty_cells".into(),
-            format!("{} sample(s) with empty or non-finite cells marked invalid", s.empty_cell_samples),
-        );
-    }
-    let v3 = |g: usize| -> Option<Vec<Vector3<f64>>> {
-        p.present[g].then(|| s.data[g].chunks_exact(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect())
-    };
-    rec.free_acc_l_mps2 = v3(FREE);
-    rec.acc_s_mps2 = v3(ACC);
-    rec.gyr_s_radps = v3(GYR);
-    rec.mag_s = v3(MAG);
-    rec.euler_deg = v3(EULER);
-    rec.quat_ls = if p.present[QUAT] {
-        Some(
-            s.data[QUAT]
-                .chunks_exact(4)
-                .map(|c| UnitQuaternion::new_unchecked(Quaternion::new(c[0], c[1], c[2], c[3])))
-                .collect(),
-        )
-    } else if p.present[EULER] {
-        rec.metadata.insert("orientation_source".into(), "Euler_x..z (roll, pitch, yaw), ZYX degrees".into());
-        Some(
-            s.data[EULER]
-                .chunks_exact(3)
-                .map(|c| UnitQuaternion::from_euler_angles(c[0].to_radians(), c[1].to_radians(), c[2].to_radians()))
-                .collect(),
-        )
-    } else {
-        None
-    };
+    s.rows.note_invalid(&mut rec);
+    s.rows.assemble(&p.groups.present, &mut rec);
     rec.time_s = time_s;
-    rec.valid = s.valid;
     rec.gaps = gaps;
     Ok(rec)
 }
@@ -624,6 +531,7 @@ mod tests {
         assert!(same_address("D4-22-CD-00-05-E2", "d4:22:cd:00:05:e2"));
         assert!(!same_address("D4:22:CD:00:05:E2", "D4:22:CD:00:05:E3"));
         assert_eq!(map_name("Quaternion_w"), Some(Col::Group(QUAT, 0)));
+        assert_eq!(map_name("Gyr_y"), Some(Col::Group(GYR, 1)));
         assert_eq!(map_name("FreeAcc_z"), Some(Col::Group(FREE, 2)));
         assert_eq!(map_name("ClipCountGyr"), Some(Col::ClipGyr));
         assert_eq!(map_name("Trigger"), None);

@@ -42,18 +42,18 @@ impl Vendor {
     }
 }
 
-// Column groups and their widths.
-const QUAT: usize = 0;
+// Column groups and their widths (shared with the DOT Server reader, which has a subset of them).
+pub(crate) const QUAT: usize = 0;
 const DQ: usize = 1;
 const DV: usize = 2;
-const ACC: usize = 3;
-const GYR: usize = 4;
-const MAG: usize = 5;
-const EULER: usize = 6;
-const FREE_ACC: usize = 7;
+pub(crate) const ACC: usize = 3;
+pub(crate) const GYR: usize = 4;
+pub(crate) const MAG: usize = 5;
+pub(crate) const EULER: usize = 6;
+pub(crate) const FREE_ACC: usize = 7;
 const MAT: usize = 8;
-const N_GROUPS: usize = 9;
-const WIDTH: [usize; N_GROUPS] = [4, 4, 3, 3, 3, 3, 3, 3, 9];
+pub(crate) const N_GROUPS: usize = 9;
+pub(crate) const WIDTH: [usize; N_GROUPS] = [4, 4, 3, 3, 3, 3, 3, 3, 9];
 const GROUP_NAME: [&str; N_GROUPS] =
     ["Quat_W..Z", "dq_W..Z", "dv[1..3]", "Acc_X..Z", "Gyr_X..Z", "Mag_X..Z", "Euler_X..Z", "FreeAcc_X..Z", "Mat[r][c]"];
 
@@ -133,6 +133,59 @@ fn map_name(name: &str) -> Option<Col> {
     })
 }
 
+/// One line of a DOT-style preamble, as the DOT app / SDK CSV and the DOT Server CSV write them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PreambleLine<'a> {
+    /// `sep=,` (what follows `sep=`).
+    Sep(&'a str),
+    /// Only separators and spaces.
+    Blank,
+    /// `Key:,value` or `Key: value`, both trimmed of spaces and commas (the value may hold commas:
+    /// `StartTime:,Fri, 18 Dec 2026 03:16:42 GMT`).
+    KeyValue(&'a str, &'a str),
+    /// Any other line: key `copyright` (a `©` or `Xsens` line) or `note`, and its text.
+    Note(&'static str, &'a str),
+}
+
+/// The preamble lines before the column header (the first line `is_header` accepts), each given to
+/// `on_line` with its line number; at most 65 lines that are not `sep=` or blank are read. Returns the
+/// number of preamble lines and the header line (number and text), `None` when there is none.
+pub(crate) fn read_preamble<'a>(
+    lines: impl Iterator<Item = (usize, &'a str)>,
+    is_header: impl Fn(&str) -> bool,
+    mut on_line: impl FnMut(usize, &'a str, PreambleLine<'a>) -> Result<()>,
+) -> Result<(usize, Option<(usize, &'a str)>)> {
+    let mut preamble = 0usize;
+    for (ln, line) in lines {
+        if is_header(line) {
+            return Ok((preamble, Some((ln, line))));
+        }
+        preamble += 1;
+        let l = line.trim();
+        let kind = if let Some(s) = l.strip_prefix("sep=") {
+            PreambleLine::Sep(s)
+        } else if l.trim_matches(',').trim().is_empty() {
+            PreambleLine::Blank
+        } else {
+            match l.split_once(':') {
+                Some((k, v)) if !k.trim().is_empty() && !k.contains(',') => {
+                    PreambleLine::KeyValue(k.trim(), v.trim().trim_matches(|c: char| c == ',' || c == ' '))
+                }
+                _ => PreambleLine::Note(
+                    if l.starts_with('©') || l.contains("Xsens") { "copyright" } else { "note" },
+                    l.trim_matches(','),
+                ),
+            }
+        };
+        let counts = !matches!(kind, PreambleLine::Sep(_) | PreambleLine::Blank);
+        on_line(ln, line, kind)?;
+        if counts && preamble > 64 {
+            break;
+        }
+    }
+    Ok((preamble, None))
+}
+
 /// Everything the caller knows before the body: where the header is and what the preamble said.
 pub(crate) struct Table<'a> {
     pub vendor: Vendor,
@@ -186,15 +239,21 @@ struct Columns {
     pc_idx: Option<usize>,
     stf_idx: Option<usize>,
     status_idx: Option<usize>,
-    /// Field index of each member of each group.
-    slot: [[Option<usize>; 9]; N_GROUPS],
-    present: [bool; N_GROUPS],
+    groups: GroupLayout,
     ignored: Vec<String>,
     /// No `SampleTimeFine`: time from `PacketCounter` and the stated rate.
     time_from_counter: bool,
     /// Fields a row must have (one past the last column used).
     required_fields: usize,
-    gyr_scale: f64,
+}
+
+/// Where a table's data groups are: the field of each member of each group (`slot`), which groups the
+/// header has complete (`present`), and the gyroscope's unit (`gyr_scale` to rad/s).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GroupLayout {
+    pub slot: [[Option<usize>; 9]; N_GROUPS],
+    pub present: [bool; N_GROUPS],
+    pub gyr_scale: f64,
 }
 
 impl Columns {
@@ -303,18 +362,16 @@ impl Columns {
             pc_idx,
             stf_idx,
             status_idx,
-            slot,
-            present,
+            groups: GroupLayout { slot, present, gyr_scale: table.vendor.gyr_to_radps() },
             ignored,
             time_from_counter,
             required_fields,
-            gyr_scale: table.vendor.gyr_to_radps(),
         })
     }
 }
 
 /// Why a row cannot be taken. The field-by-field reader words it with the line and the column.
-enum RowError {
+pub(crate) enum RowError {
     /// Field `i` does not hold what the text says.
     Cell(usize, &'static str),
     /// `SampleTimeFine` in field `i` is not after the previous row's.
@@ -328,7 +385,7 @@ enum RowError {
 }
 
 /// One data cell of a group column, as read from the text.
-enum CellValue {
+pub(crate) enum CellValue {
     Empty,
     Number(f64),
     /// Not a number.
@@ -340,14 +397,10 @@ struct Samples {
     /// Unwrapped `SampleTimeFine`, or the packet counter when time comes from it.
     ticks: Vec<u64>,
     counters: Vec<u64>,
-    data: [Vec<f64>; N_GROUPS],
-    valid: Vec<bool>,
+    rows: GroupRows,
     gaps: Vec<Gap>,
     /// Sample index after each counter gap.
     gap_rows: Vec<usize>,
-    empty_cell_samples: usize,
-    zero_quat_samples: usize,
-    zero_acc_gyr_samples: usize,
     status_nonzero: usize,
     /// Raw value and line of the previous row's `SampleTimeFine` / `PacketCounter`.
     prev_stf: Option<(u64, usize)>,
@@ -362,13 +415,9 @@ impl Samples {
         Samples {
             ticks: Vec::with_capacity(n),
             counters: Vec::with_capacity(cap(cols.pc_idx.is_some())),
-            data: std::array::from_fn(|g| Vec::with_capacity(cap(cols.present[g]) * WIDTH[g])),
-            valid: Vec::with_capacity(n),
+            rows: GroupRows::with_capacity(&cols.groups, n),
             gaps: Vec::new(),
             gap_rows: Vec::new(),
-            empty_cell_samples: 0,
-            zero_quat_samples: 0,
-            zero_acc_gyr_samples: 0,
             status_nonzero: 0,
             prev_stf: None,
             stf_acc: 0,
@@ -379,8 +428,6 @@ impl Samples {
 
     /// Take one row (line `ln`): its `SampleTimeFine` and `PacketCounter` cells as unsigned integers
     /// (`None`: not one), whether its `Status` is non-zero, and its group cells by field index.
-    // The group loops index several parallel tables (present, WIDTH, slot, data) by group and member.
-    #[allow(clippy::needless_range_loop)]
     fn push_row(
         &mut self,
         cols: &Columns,
@@ -388,7 +435,7 @@ impl Samples {
         stf: Option<u64>,
         pc: Option<u64>,
         status_nonzero: bool,
-        mut cell: impl FnMut(usize) -> CellValue,
+        cell: impl FnMut(usize) -> CellValue,
     ) -> std::result::Result<(), RowError> {
         // Timestamp.
         if let Some(i) = cols.stf_idx {
@@ -451,20 +498,57 @@ impl Samples {
             self.status_nonzero += 1;
         }
 
-        // Data groups.
+        self.rows.push(&cols.groups, cell)
+    }
+}
+
+/// The data groups of the rows read so far, in the units of [`ImuRecording`] (gyroscope in rad/s), with
+/// each row's validity and the counts of invalid samples: the sample building of the DOT, MT Manager and
+/// DOT Server readers.
+#[derive(Debug, Default)]
+pub(crate) struct GroupRows {
+    /// Per group, its members row after row.
+    pub data: [Vec<f64>; N_GROUPS],
+    pub valid: Vec<bool>,
+    pub empty_cell_samples: usize,
+    pub zero_quat_samples: usize,
+    pub zero_acc_gyr_samples: usize,
+}
+
+impl GroupRows {
+    pub(crate) fn with_capacity(layout: &GroupLayout, n: usize) -> GroupRows {
+        GroupRows {
+            data: std::array::from_fn(|g| Vec::with_capacity(if layout.present[g] { n * WIDTH[g] } else { 0 })),
+            valid: Vec::with_capacity(n),
+            ..Default::default()
+        }
+    }
+
+    /// Take one row's group cells (`cell(i)`: the cell in field `i`). An empty cell, or a non-finite one
+    /// outside an orientation, keeps the row but marks it invalid (its group zero, an orientation the
+    /// identity); quaternions are normalised (all zero: invalid, the identity) and must have norm 1 ±
+    /// [`QUAT_NORM_TOLERANCE`]; a rotation matrix must be one; the gyroscope is turned into rad/s; a row
+    /// with Acc = Gyr = 0 exactly (a DOT recording export's row 0) is invalid.
+    // The group loops index several parallel tables (present, WIDTH, slot, data) by group and member.
+    #[allow(clippy::needless_range_loop)]
+    pub(crate) fn push(
+        &mut self,
+        layout: &GroupLayout,
+        mut cell: impl FnMut(usize) -> CellValue,
+    ) -> std::result::Result<(), RowError> {
         let mut row_valid = true;
         let mut row_had_empty = false;
         let mut vals = [0.0f64; 9];
-        let mut acc_zero = cols.present[ACC];
-        let mut gyr_zero = cols.present[GYR];
+        let mut acc_zero = layout.present[ACC];
+        let mut gyr_zero = layout.present[GYR];
         for g in 0..N_GROUPS {
-            if !cols.present[g] {
+            if !layout.present[g] {
                 continue;
             }
             let w = WIDTH[g];
             let mut empty = false;
             for k in 0..w {
-                let i = cols.slot[g][k].unwrap_or(0);
+                let i = layout.slot[g][k].unwrap_or(0);
                 let v = match cell(i) {
                     CellValue::Empty => {
                         empty = true;
@@ -525,10 +609,10 @@ impl Samples {
             if g == GYR {
                 gyr_zero = vals[..3].iter().all(|&v| v == 0.0) && !empty;
             }
-            let scale = if g == GYR { cols.gyr_scale } else { 1.0 };
+            let scale = if g == GYR { layout.gyr_scale } else { 1.0 };
             self.data[g].extend(vals[..w].iter().map(|v| v * scale));
         }
-        if cols.present[ACC] && cols.present[GYR] && acc_zero && gyr_zero {
+        if layout.present[ACC] && layout.present[GYR] && acc_zero && gyr_zero {
             // Row 0 of a DOT recording export: Acc = Gyr = 0 exactly, no measurement yet.
             row_valid = false;
             self.zero_acc_gyr_samples += 1;
@@ -538,6 +622,80 @@ impl Samples {
         }
         self.valid.push(row_valid);
         Ok(())
+    }
+
+    /// The `invalid.*` metadata entries: how many samples were marked invalid, and why.
+    pub(crate) fn note_invalid(&self, rec: &mut ImuRecording) {
+        if self.zero_acc_gyr_samples > 0 {
+            rec.metadata.insert(
+                "invalid.zero_acc_gyr".into(),
+                format!(
+                    "{} sample(s) with Acc = Gyr = 0 marked invalid (recording export row 0)",
+                    self.zero_acc_gyr_samples
+                ),
+            );
+        }
+        if self.zero_quat_samples > 0 {
+            rec.metadata.insert(
+                "invalid.zero_quaternion".into(),
+                format!("{} sample(s) marked invalid", self.zero_quat_samples),
+            );
+        }
+        if self.empty_cell_samples > 0 {
+            rec.metadata.insert(
+                "invalid.empty_cells".into(),
+                format!("{} sample(s) with empty or non-finite cells marked invalid", self.empty_cell_samples),
+            );
+        }
+    }
+
+    /// The recording's vectors from the groups present, and the validity: the orientation from `Quat_*`,
+    /// else the rotation matrix, else the Euler angles (saying so in `metadata["orientation_source"]`).
+    pub(crate) fn assemble(self, present: &[bool; N_GROUPS], rec: &mut ImuRecording) {
+        let data = &self.data;
+        let v3 = |g: usize| -> Option<Vec<Vector3<f64>>> {
+            present[g].then(|| data[g].chunks_exact(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect())
+        };
+        let q4 = |g: usize| -> Option<Vec<UnitQuaternion<f64>>> {
+            present[g].then(|| {
+                data[g]
+                    .chunks_exact(4)
+                    .map(|c| UnitQuaternion::new_unchecked(Quaternion::new(c[0], c[1], c[2], c[3])))
+                    .collect()
+            })
+        };
+        rec.dq = q4(DQ);
+        rec.dv_mps = v3(DV);
+        rec.acc_s_mps2 = v3(ACC);
+        rec.gyr_s_radps = v3(GYR);
+        rec.mag_s = v3(MAG);
+        rec.free_acc_l_mps2 = v3(FREE_ACC);
+        rec.euler_deg = v3(EULER);
+        rec.quat_ls = if present[QUAT] {
+            q4(QUAT)
+        } else if present[MAT] {
+            rec.metadata.insert("orientation_source".into(), "rotation matrix Mat[r][c] (R_LS)".into());
+            Some(
+                data[MAT]
+                    .chunks_exact(9)
+                    .map(|c| {
+                        let m = Matrix3::from_row_slice(c);
+                        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+                    })
+                    .collect(),
+            )
+        } else if present[EULER] {
+            rec.metadata.insert("orientation_source".into(), "Euler_X..Z (roll, pitch, yaw), ZYX degrees".into());
+            Some(
+                data[EULER]
+                    .chunks_exact(3)
+                    .map(|c| UnitQuaternion::from_euler_angles(c[0].to_radians(), c[1].to_radians(), c[2].to_radians()))
+                    .collect(),
+            )
+        } else {
+            None
+        };
+        rec.valid = self.valid;
     }
 }
 
@@ -616,7 +774,7 @@ fn row_error(path: &Path, cols: &Columns, ln: usize, line: &str, fields: &[(usiz
         RowError::QuatNorm { g, n } => Error::parse(
             path,
             ln,
-            at(cols.slot[g][0].unwrap_or(0)),
+            at(cols.groups.slot[g][0].unwrap_or(0)),
             format!(
                 "columns {}: expected a unit quaternion (norm 1 ± {QUAT_NORM_TOLERANCE}), found norm {n:.6}",
                 GROUP_NAME[g]
@@ -625,7 +783,7 @@ fn row_error(path: &Path, cols: &Columns, ln: usize, line: &str, fields: &[(usiz
         RowError::Matrix { err, det } => Error::parse(
             path,
             ln,
-            at(cols.slot[MAT][0].unwrap_or(0)),
+            at(cols.groups.slot[MAT][0].unwrap_or(0)),
             format!(
                 "columns Mat[1][1]..Mat[3][3]: expected a rotation matrix (orthonormal, det +1), \
                  found |RᵀR − I| = {err:.4}, det = {det:.4}"
@@ -636,7 +794,7 @@ fn row_error(path: &Path, cols: &Columns, ln: usize, line: &str, fields: &[(usiz
 
 /// Time, rate, gaps and metadata from the samples, then the recording's fields.
 fn finish(path: &Path, table: &Table<'_>, cols: &Columns, s: Samples, rec: &mut ImuRecording) -> Result<()> {
-    let n = s.valid.len();
+    let n = s.rows.valid.len();
     if n == 0 {
         return Err(Error::parse(
             path,
@@ -661,7 +819,7 @@ fn time_and_rate(
     s: &Samples,
     rec: &mut ImuRecording,
 ) -> Result<(Vec<f64>, f64)> {
-    let (ticks, counters, n) = (&s.ticks, &s.counters, s.valid.len());
+    let (ticks, counters, n) = (&s.ticks, &s.counters, s.rows.valid.len());
     if cols.time_from_counter {
         let rate = table.stated_rate_hz.unwrap_or(0.0);
         if !(rate.is_finite() && rate > 0.0) {
@@ -730,22 +888,7 @@ fn note_counts(table: &Table<'_>, cols: &Columns, s: &Samples, rate_hz: f64, rec
             );
         }
     }
-    if s.zero_acc_gyr_samples > 0 {
-        rec.metadata.insert(
-            "invalid.zero_acc_gyr".into(),
-            format!("{} sample(s) with Acc = Gyr = 0 marked invalid (recording export row 0)", s.zero_acc_gyr_samples),
-        );
-    }
-    if s.zero_quat_samples > 0 {
-        rec.metadata
-            .insert("invalid.zero_quaternion".into(), format!("{} sample(s) marked invalid", s.zero_quat_samples));
-    }
-    if s.empty_cell_samples > 0 {
-        rec.metadata.insert(
-            "invalid.empty_cells".into(),
-            format!("{} sample(s) with empty or non-finite cells marked invalid", s.empty_cell_samples),
-        );
-    }
+    s.rows.note_invalid(rec);
     if cols.status_idx.is_some() {
         rec.metadata.insert("status_nonzero_samples".into(), s.status_nonzero.to_string());
     }
@@ -755,8 +898,7 @@ fn note_counts(table: &Table<'_>, cols: &Columns, s: &Samples, rate_hz: f64, rec
     }
 }
 
-/// The recording's vectors from the groups present; the orientation from `Quat_*`, else the rotation
-/// matrix, else the Euler angles.
+/// The recording's time, rate and gaps, and its vectors ([`GroupRows::assemble`]).
 fn assemble(
     cols: &Columns,
     s: Samples,
@@ -766,55 +908,11 @@ fn assemble(
     stated_rate_hz: Option<f64>,
     rec: &mut ImuRecording,
 ) {
-    let present = cols.present;
-    let data = &s.data;
-    let v3 = |g: usize| -> Option<Vec<Vector3<f64>>> {
-        present[g].then(|| data[g].chunks_exact(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect())
-    };
-    let q4 = |g: usize| -> Option<Vec<UnitQuaternion<f64>>> {
-        present[g].then(|| {
-            data[g]
-                .chunks_exact(4)
-                .map(|c| UnitQuaternion::new_unchecked(Quaternion::new(c[0], c[1], c[2], c[3])))
-                .collect()
-        })
-    };
     rec.sample_rate_hz = rate_hz;
     rec.stated_rate_hz = stated_rate_hz;
     rec.time_s = time_s;
-    rec.dq = q4(DQ);
-    rec.dv_mps = v3(DV);
-    rec.acc_s_mps2 = v3(ACC);
-    rec.gyr_s_radps = v3(GYR);
-    rec.mag_s = v3(MAG);
-    rec.free_acc_l_mps2 = v3(FREE_ACC);
-    rec.euler_deg = v3(EULER);
-    rec.quat_ls = if present[QUAT] {
-        q4(QUAT)
-    } else if present[MAT] {
-        rec.metadata.insert("orientation_source".into(), "rotation matrix Mat[r][c] (R_LS)".into());
-        Some(
-            data[MAT]
-                .chunks_exact(9)
-                .map(|c| {
-                    let m = Matrix3::from_row_slice(c);
-                    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
-                })
-                .collect(),
-        )
-    } else if present[EULER] {
-        rec.metadata.insert("orientation_source".into(), "Euler_X..Z (roll, pitch, yaw), ZYX degrees".into());
-        Some(
-            data[EULER]
-                .chunks_exact(3)
-                .map(|c| UnitQuaternion::from_euler_angles(c[0].to_radians(), c[1].to_radians(), c[2].to_radians()))
-                .collect(),
-        )
-    } else {
-        None
-    };
+    s.rows.assemble(&cols.groups.present, rec);
     rec.packet_counter = (!s.counters.is_empty()).then_some(s.counters);
-    rec.valid = s.valid;
     rec.gaps = gaps;
 }
 
@@ -853,9 +951,9 @@ mod fast {
         let mut plan = vec![Field::Skip; n_fields];
         let mut pos_of = vec![usize::MAX; n_fields];
         for g in 0..N_GROUPS {
-            if cols.present[g] {
+            if cols.groups.present[g] {
                 for k in 0..WIDTH[g] {
-                    plan[cols.slot[g][k]?] = Field::Value;
+                    plan[cols.groups.slot[g][k]?] = Field::Value;
                 }
             }
         }

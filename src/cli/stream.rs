@@ -329,7 +329,7 @@ impl Printer<'_> {
                 tot.strides += 1;
                 tot.final_s.push(known_at_s - stride.t_end_s);
                 let pdp_t = self.pdp_t.remove(&stride.index).and_then(|p| p.0);
-                let row = row_of(&self.meta, self.side, self.calibration, stride, pdp_t);
+                let row = StrideRow::from_stride(&self.meta, self.side, self.calibration, stride, pdp_t);
                 if self.args.jsonl {
                     let mut v = serde_json::to_value(&row)?;
                     if let Some(o) = v.as_object_mut() {
@@ -351,39 +351,6 @@ impl Printer<'_> {
             }
         }
         Ok(())
-    }
-}
-
-/// The `analyze` row of a final stride.
-fn row_of(
-    meta: &crate::export::stride_table::TrialMeta,
-    side: Side,
-    calibration: &str,
-    s: &crate::estimate::Stride,
-    pdp_t_s: Option<f64>,
-) -> StrideRow {
-    let finite = |x: f64| x.is_finite().then_some(x);
-    StrideRow {
-        participant: meta.participant.clone(),
-        trial: meta.trial.clone(),
-        condition: meta.condition.as_str().to_string(),
-        side: side.as_str().to_string(),
-        stride: s.index,
-        calibration: calibration.to_string(),
-        t_start_s: s.t_start_s,
-        t_end_s: s.t_end_s,
-        duration_s: s.duration_s(),
-        t_start_mocap_s: None,
-        fpa_pdp_deg: s.fpa_pdp_deg.and_then(finite),
-        fpa_traj_deg: s.fpa_traj_deg.and_then(finite),
-        fpa_optical_deg: None,
-        stride_length_m: finite(s.stride_length_m),
-        pdp_t_s,
-        pdp_sample: s.pdp_sample,
-        heading_l_deg: finite(s.heading_l_deg),
-        flags: crate::estimate::flags_to_string(&s.flags),
-        source: meta.source.clone(),
-        excluded: String::new(),
     }
 }
 

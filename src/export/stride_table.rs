@@ -9,7 +9,7 @@
 use crate::analysis::TrialAnalysis;
 use crate::error::{Error, Result};
 use crate::estimate::{flags_to_string, Estimate};
-use crate::model::Condition;
+use crate::model::{Condition, Side};
 use crate::params::Params;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -106,12 +106,27 @@ impl StrideRow {
     /// The estimator's columns of stride `k` of `e` (optical columns and `excluded` empty).
     pub fn from_estimate(meta: &TrialMeta, e: &Estimate, k: usize) -> Option<StrideRow> {
         let s = e.strides.get(k)?;
-        Some(StrideRow {
+        let pdp_t_s = s.pdp_sample.and_then(|i| e.time_s.get(i).copied());
+        Some(StrideRow::from_stride(meta, e.side, e.sensor_to_foot.mode.as_str(), s, pdp_t_s))
+    }
+
+    /// The estimator's columns of one stride (optical columns and `excluded` empty): `calibration` names the
+    /// sensor-to-foot calibration used, `pdp_t_s` the time of the stride's peak deceleration, s since the
+    /// first IMU sample. [`StrideRow::from_estimate`] and the streaming estimator's rows (`fpalab stream`)
+    /// are both made here, so their columns cannot drift apart.
+    pub fn from_stride(
+        meta: &TrialMeta,
+        side: Side,
+        calibration: &str,
+        s: &crate::estimate::Stride,
+        pdp_t_s: Option<f64>,
+    ) -> StrideRow {
+        StrideRow {
             participant: meta.participant.clone(),
             trial: meta.trial.clone(),
             condition: meta.condition.as_str().to_string(),
-            side: e.side.as_str().to_string(),
-            calibration: e.sensor_to_foot.mode.as_str().to_string(),
+            side: side.as_str().to_string(),
+            calibration: calibration.to_string(),
             stride: s.index,
             t_start_s: s.t_start_s,
             t_end_s: s.t_end_s,
@@ -121,13 +136,13 @@ impl StrideRow {
             fpa_traj_deg: s.fpa_traj_deg.and_then(finite),
             fpa_optical_deg: None,
             stride_length_m: finite(s.stride_length_m),
-            pdp_t_s: s.pdp_sample.and_then(|i| e.time_s.get(i).copied()),
+            pdp_t_s,
             pdp_sample: s.pdp_sample,
             heading_l_deg: finite(s.heading_l_deg),
             flags: flags_to_string(&s.flags),
             excluded: String::new(),
             source: meta.source.clone(),
-        })
+        }
     }
 
     /// Every stride of `e`.

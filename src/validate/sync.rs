@@ -71,6 +71,25 @@ pub struct SyncResult {
     pub warning: Option<String>,
 }
 
+impl SyncResult {
+    /// An offset found by `method` with nothing else known yet (no peaks, no correlation, not checked).
+    fn bare(offset_s: f64, method: SyncMethod) -> SyncResult {
+        SyncResult {
+            offset_s,
+            method,
+            imu_peak_s: None,
+            mocap_peak_s: None,
+            peak_offset_s: None,
+            correlation: None,
+            agreement: None,
+            first_peak_offset_s: None,
+            first_peak_agreement: None,
+            excluded: None,
+            warning: None,
+        }
+    }
+}
+
 /// IMU free-acceleration norm per sample, m/s²: each component of `R_LS·a_S − g·z` zero-phase filtered
 /// like the markers, then the norm (the same order as on the mocap side: filter, differentiate, norm).
 pub fn imu_acc_norm(sig: &InertialSignals, params: &Params) -> Vec<f64> {
@@ -191,19 +210,7 @@ pub fn synchronise(
     imu_time_shift_s: f64,
 ) -> Result<SyncResult, String> {
     if let Some(off) = manual {
-        return Ok(SyncResult {
-            offset_s: off,
-            method: SyncMethod::Manual,
-            imu_peak_s: None,
-            mocap_peak_s: None,
-            peak_offset_s: None,
-            correlation: None,
-            agreement: None,
-            first_peak_offset_s: None,
-            first_peak_agreement: None,
-            excluded: None,
-            warning: None,
-        });
+        return Ok(SyncResult::bare(off, SyncMethod::Manual));
     }
     let v = &params.validation;
     let span_s = sync_span_s(params);
@@ -227,17 +234,10 @@ pub fn synchronise(
     })?;
     let coarse = tm - ti;
     let mut out = SyncResult {
-        offset_s: coarse,
-        method: SyncMethod::Peaks,
         imu_peak_s: Some(ti),
         mocap_peak_s: Some(tm),
         peak_offset_s: Some(coarse),
-        correlation: None,
-        agreement: None,
-        first_peak_offset_s: None,
-        first_peak_agreement: None,
-        excluded: None,
-        warning: None,
+        ..SyncResult::bare(coarse, SyncMethod::Peaks)
     };
     if v.sync_xcorr_window_s > 0.0 {
         let lo = ti - 0.25 * v.sync_xcorr_window_s;
@@ -420,19 +420,7 @@ pub fn synchronise_checked(
         Err(e) if manual.is_some() => return Err(e),
         // No lift found: the search below may still find the offset from the stances.
         Err(e) => {
-            let r = SyncResult {
-                offset_s: 0.0,
-                method: SyncMethod::Peaks,
-                imu_peak_s: None,
-                mocap_peak_s: None,
-                peak_offset_s: None,
-                correlation: None,
-                agreement: None,
-                first_peak_offset_s: None,
-                first_peak_agreement: None,
-                excluded: Some(e),
-                warning: None,
-            };
+            let r = SyncResult { excluded: Some(e), ..SyncResult::bare(0.0, SyncMethod::Peaks) };
             if v.sync_check_window_s <= 0.0 {
                 return Err(r.excluded.unwrap_or_default());
             }

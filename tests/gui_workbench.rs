@@ -233,14 +233,28 @@ fn a_simulated_cohort_opens_with_tree_optical_reference_and_table() {
     h.get_by_label("Per-step FPA").click();
     guicommon::settle(&mut h);
     h.get_by_label_contains("excluded or flagged (grey");
-    // When most strides are left out a banner says so, with each reason counted.
-    let (_, exc) = fpalab::gui::views::per_stride_reference(&h.state().core.state);
+    // When most strides are left out of the statistics (validate's rule, the stride table's `excluded`) a
+    // banner says so, with the count and each reason counted.
+    let st = &h.state().core.state;
+    let est = st.results.estimate.as_ref().unwrap();
+    let exc: Vec<Option<String>> = fpalab::workbench::derived::statistics_exclusions(st, est)
+        .into_iter()
+        .map(|x| (!x.is_empty()).then_some(x))
+        .collect();
     let n_excl = exc.iter().filter(|x| x.is_some()).count();
+    let rows = fpalab::workbench::derived::stride_rows(st, est);
+    assert_eq!(n_excl, rows.iter().filter(|r| !r.excluded.is_empty()).count(), "banner and stride table disagree");
     if 2 * n_excl > exc.len() {
         let counts = fpalab::gui::views::exclusion_counts(&exc);
-        let (reason, c) = &counts[0];
+        let (reason, c) = counts[0].clone();
+        let n = exc.len();
         h.get_by_label_contains(&format!("{c} {reason}"));
-        h.get_by_label_contains("left out of the statistics");
+        let head = if n_excl == n {
+            format!("All {n} strides are left out of the statistics")
+        } else {
+            format!("{n_excl} of {n} strides are left out of the statistics")
+        };
+        h.get_by_label_contains(&head);
     } else {
         assert!(h.query_by_label_contains("left out of the statistics").is_none());
     }

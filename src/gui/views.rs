@@ -145,21 +145,10 @@ pub fn banners_ui(ui: &mut egui::Ui, s: &AppState) {
         };
         banner(ui, ui.visuals().error_fg_color, head, &format!("{err}. {tail}"));
     }
-    let Some(e) = &s.results.estimate else { return };
-    let (_, exc) = per_stride_reference(s);
-    let n = e.strides.len();
-    let n_excl = exc.iter().filter(|x| x.is_some()).count();
-    if n > 0 && 2 * n_excl > n {
-        let counts = exclusion_counts(&exc);
-        let text: Vec<String> = counts.iter().map(|(r, c)| format!("{c} {r}")).collect();
+    if let Some((head, counts)) = crate::workbench::derived::exclusion_note(s) {
         let hints: Vec<String> =
             counts.iter().filter_map(|(r, _)| exclusion_hint(r).map(|h| format!("{r}: {h}"))).collect();
-        let head = if n_excl == n {
-            format!("All {n} strides are left out of the statistics")
-        } else {
-            format!("{n_excl} of {n} strides are left out of the statistics")
-        };
-        banner(ui, ui.visuals().warn_fg_color, &head, &format!("reasons: {}", text.join(", ")))
+        banner(ui, ui.visuals().warn_fg_color, &head, &crate::workbench::derived::reasons_text(&counts))
             .on_hover_text(hints.join("\n"));
         ui.add_space(2.0);
     }

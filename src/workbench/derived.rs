@@ -214,25 +214,32 @@ pub fn exclusion_hint(reason: &str) -> Option<&'static str> {
     })
 }
 
-/// When most strides of the current results are left out of the statistics: the headline
-/// (`31 of 47 strides are left out of the statistics`) and the reasons counted (`20 long, 11 turning`).
-/// `None` when at most half are left out. Both workbenches show it over their views.
-pub fn exclusion_note(s: &AppState) -> Option<(String, String)> {
+/// When most strides of the current results are left out of the statistics, by the rule the statistics
+/// use ([`statistics_exclusions`], `fpalab validate`'s): the headline (`31 of 47 strides are left out of
+/// the statistics`) and each reason counted, most frequent first ([`exclusion_counts`]). `None` when at
+/// most half are left out. Both workbenches show it over their views; the stride table's "excluded" count
+/// is the same number.
+pub fn exclusion_note(s: &AppState) -> Option<(String, Vec<(String, usize)>)> {
     let e = s.results.estimate.as_ref()?;
-    let (_, exc) = reference_of(s, e);
+    let exc: Vec<Option<String>> =
+        statistics_exclusions(s, e).into_iter().map(|x| (!x.is_empty()).then_some(x)).collect();
     let n = e.strides.len();
     let n_excl = exc.iter().filter(|x| x.is_some()).count();
     if n == 0 || 2 * n_excl <= n {
         return None;
     }
-    let counts = exclusion_counts(&exc);
-    let text: Vec<String> = counts.iter().map(|(r, c)| format!("{c} {r}")).collect();
     let head = if n_excl == n {
         format!("All {n} strides are left out of the statistics")
     } else {
         format!("{n_excl} of {n} strides are left out of the statistics")
     };
-    Some((head, format!("reasons: {}", text.join(", "))))
+    Some((head, exclusion_counts(&exc)))
+}
+
+/// The reasons of [`exclusion_note`] as one line: `reasons: 28 turning, 12 outside-walkway`.
+pub fn reasons_text(counts: &[(String, usize)]) -> String {
+    let text: Vec<String> = counts.iter().map(|(r, c)| format!("{c} {r}")).collect();
+    format!("reasons: {}", text.join(", "))
 }
 
 /// The drift curve of one estimate on the open trial, as every front end draws and exports it.

@@ -281,8 +281,8 @@ impl Core {
                 w.extend(r.warnings.iter().map(|x| format!("{}: {x}", r.trial)));
             }
         }
-        if let Some((head, reasons)) = derived::exclusion_note(s) {
-            w.push(format!("{head} ({reasons})"));
+        if let Some((head, counts)) = derived::exclusion_note(s) {
+            w.push(format!("{head} ({})", derived::reasons_text(&counts)));
         }
         if let Some(e) = &s.results.estimate {
             let (reasons, stale) = state::review_match(s, e);

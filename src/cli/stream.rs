@@ -508,10 +508,12 @@ fn feedback_summary(
     match optical {
         Some(_) => writeln!(
             w,
-            "{who}: against the optical FPA ({} of the given with a reference): {} wrong ({:.0} % of the fired), {} missed",
+            "{who}: against the optical FPA ({} of the given with a reference): {} wrong ({:.0} % of the {} fired \
+             with a reference), {} missed",
             s.compared,
             s.wrong,
-            if s.fired > 0 { 100.0 * s.wrong as f64 / s.fired as f64 } else { 0.0 },
+            s.wrong_pct().unwrap_or(0.0),
+            s.fired_compared,
             s.missed
         )?,
         None => writeln!(w, "{who}: no optical FPA to judge the feedback against (a session with motion capture has one)")?,

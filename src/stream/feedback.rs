@@ -212,6 +212,8 @@ pub struct FeedbackSummary {
     pub fired: usize,
     /// Given and with an optical value for every stride of its window.
     pub compared: usize,
+    /// Of the compared, those that fired (the denominator of the wrong share).
+    pub fired_compared: usize,
     /// Compared, fired, and the optical value says otherwise (in the band, or the other side).
     pub wrong: usize,
     /// Compared, no cue, and the optical value is outside the band.
@@ -220,8 +222,55 @@ pub struct FeedbackSummary {
     pub median_delay_s: f64,
 }
 
+impl FeedbackSummary {
+    /// Share of the given feedback that was a cue to change, % (`None` when none was given).
+    pub fn fired_pct(&self) -> Option<f64> {
+        (self.given > 0).then(|| 100.0 * self.fired as f64 / self.given as f64)
+    }
+    /// Share of the fired cues with an optical reference that the optical FPA contradicts, % (`None`
+    /// when no fired cue could be judged).
+    pub fn wrong_pct(&self) -> Option<f64> {
+        (self.fired_compared > 0).then(|| 100.0 * self.wrong as f64 / self.fired_compared as f64)
+    }
+}
+
+/// One decision judged against the optical FPA.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The optical value gives the same cue (or, with no cue, is in the band too).
+    Right,
+    /// A cue fired and the optical value says otherwise (in the band, or the other side of it).
+    Wrong,
+    /// No cue, and the optical value is outside the band.
+    Missed,
+}
+
+/// Judge one decision against the optical FPA of each stride (`optical(stride)`, degrees, `None` when the
+/// stride has no optical reference or is excluded from the validation): the same rule (the mean over the
+/// decision's window of strides) on the optical values. `None` when the decision gave no cue (gated, no
+/// FPA) or a stride of its window has no optical value. [`evaluate`] counts these.
+pub fn judge(d: &FeedbackDecision, band_deg: [f64; 2], optical: impl Fn(usize) -> Option<f64>) -> Option<Verdict> {
+    if d.gated {
+        return None;
+    }
+    let cue = d.cue?;
+    let opt: Vec<f64> = (d.first_stride..=d.stride).map(optical).collect::<Option<Vec<f64>>>()?;
+    if opt.is_empty() {
+        return None;
+    }
+    let reference = Cue::of(opt.iter().sum::<f64>() / opt.len() as f64, band_deg);
+    Some(if cue.fires() && reference != cue {
+        Verdict::Wrong
+    } else if !cue.fires() && reference.fires() {
+        Verdict::Missed
+    } else {
+        Verdict::Right
+    })
+}
+
 /// Count the decisions against the optical FPA of each stride (`optical(stride)`, degrees, `None` when the
-/// stride has no optical reference or is excluded from the validation).
+/// stride has no optical reference or is excluded from the validation), each by [`judge`].
 pub fn evaluate(
     decisions: &[FeedbackDecision],
     band_deg: [f64; 2],
@@ -240,14 +289,15 @@ pub fn evaluate(
         if cue.fires() {
             s.fired += 1;
         }
-        let opt: Option<Vec<f64>> = (d.first_stride..=d.stride).map(&optical).collect();
-        let Some(opt) = opt.filter(|v| !v.is_empty()) else { continue };
+        let Some(v) = judge(d, band_deg, &optical) else { continue };
         s.compared += 1;
-        let reference = Cue::of(opt.iter().sum::<f64>() / opt.len() as f64, band_deg);
-        if cue.fires() && reference != cue {
-            s.wrong += 1;
-        } else if !cue.fires() && reference.fires() {
-            s.missed += 1;
+        if cue.fires() {
+            s.fired_compared += 1;
+        }
+        match v {
+            Verdict::Wrong => s.wrong += 1,
+            Verdict::Missed => s.missed += 1,
+            Verdict::Right => {}
         }
     }
     if !delays.is_empty() {
@@ -302,7 +352,12 @@ mod tests {
         // against optical values: stride k has optical FPA 14 (in band) except stride 0 (5)
         let s = evaluate(&v, cfg.band_deg, |k| Some(if k == 0 { 5.0 } else { 14.0 }));
         // fired: 0 (right: optical 5 → out), 1 (optical mean 9.5 → out: right), 4 (optical 14 → wrong)
-        assert_eq!((s.given, s.fired, s.compared, s.wrong, s.missed), (5, 3, 5, 1, 0));
+        assert_eq!((s.given, s.fired, s.compared, s.fired_compared, s.wrong, s.missed), (5, 3, 5, 3, 1, 0));
+        assert!((s.wrong_pct().unwrap() - 100.0 / 3.0).abs() < 1e-12 && s.fired_pct() == Some(60.0));
+        assert_eq!(judge(&v[4], cfg.band_deg, |_| Some(14.0)), Some(Verdict::Wrong));
+        assert_eq!(judge(&v[2], cfg.band_deg, |_| Some(25.0)), Some(Verdict::Missed));
+        assert_eq!(judge(&v[2], cfg.band_deg, |k| (k != 1).then_some(14.0)), None, "stride 1 of the window has none");
+        assert_eq!(judge(&g, cfg.band_deg, |_| Some(14.0)), None, "gated");
         assert!("mean:0".parse::<FeedbackRule>().is_err() && "last".parse::<FeedbackRule>().is_ok());
     }
 }

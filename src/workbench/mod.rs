@@ -7,12 +7,14 @@
 //! - [`load`]: reading sessions, cohorts and files off the UI thread; [`demo`]: the synthetic recording;
 //! - [`background`]: the validation / statistics job; [`derived`]: what the views draw (stride rows,
 //!   summary by `validate::summary`, drift by `validate::drift`);
+//! - [`feedback`]: the feedback lane (per-stride cues of `stream::feedback` on the streamed FPAs);
 //! - [`param_spec`]: the table of every numeric parameter; [`figure`]: each view as a `figures` figure.
 
 pub mod background;
 pub mod decimate;
 pub mod demo;
 pub mod derived;
+pub mod feedback;
 pub mod figure;
 pub mod load;
 pub mod param_edit;

@@ -74,6 +74,10 @@ pub struct Results {
     pub compute_ms: f64,
     /// Hash of the parameter set the results were made with.
     pub params_hash: String,
+    /// The same trial through the streaming estimator (its FPA events, with the estimate's calibration
+    /// and parameters): what the feedback lane acts on ([`super::feedback::feedback_lane`]). `None` when
+    /// the stream could not run (its error is in `warnings`).
+    pub stream: Option<Arc<super::feedback::StreamedFpas>>,
 }
 
 /// The views of the central area.
@@ -170,6 +174,8 @@ pub struct AppState {
     pub imu_sensors: Vec<crate::io::dot_server::SensorSummary>,
     /// The sensor of that file being looked at (its address); `None` until one is chosen.
     pub imu_sensor: Option<String>,
+    /// The feedback lane's setting (band, rule, method, gating; [`super::feedback::feedback_lane`]).
+    pub feedback: super::feedback::FeedbackSetting,
 }
 
 /// A parameter set pinned as "A" and its estimate on the loaded trial.
@@ -272,6 +278,9 @@ pub enum Command {
         chosen: Option<String>,
         opened: Option<Box<Command>>,
     },
+    /// The feedback lane's setting (refused with a message when [`super::feedback::FeedbackSetting::validate`]
+    /// says no). No estimator run: the lane is derived from the stored stream events.
+    SetFeedback(super::feedback::FeedbackSetting),
 }
 
 /// A side effect a command asks for. [`apply`] only decides; [`crate::workbench::Core::send`] executes
@@ -567,6 +576,13 @@ pub fn apply(s: &mut AppState, cmd: Command) -> Effects {
         Command::SaveParamsTo(path) => Effects(vec![Effect::WriteParams(path)]),
         Command::ExportSteps { dir } => Effects(vec![Effect::ExportSteps(dir)]),
         Command::ExportFigure { dir, view, frame } => Effects(vec![Effect::ExportFigure { dir, view, frame }]),
+        Command::SetFeedback(f) => {
+            match f.validate() {
+                Ok(()) => s.feedback = f,
+                Err(e) => s.messages.push(Message::error(e)),
+            }
+            Effects::none()
+        }
         Command::ApplyPreset(name) => match super::param_edit::with_preset(&s.params, &name) {
             Some(p) => {
                 s.messages.push(Message::info(format!("parameter set {name} applied")));
@@ -894,9 +910,23 @@ pub fn recompute(s: &mut AppState) {
     let compute_ms = t0.elapsed().as_secs_f64() * 1e3;
     let params_hash = s.params.hash_hex();
     match result {
-        Ok((e, warnings)) => {
+        Ok((e, mut warnings)) => {
             s.selected = old_sel_t.and_then(|t| e.strides.iter().position(|st| st.t_start_s <= t && t <= st.t_end_s));
-            s.results = Results { estimate: Some(Arc::new(e)), error: None, warnings, compute_ms, params_hash };
+            // The feedback lane's stream events, with the calibration and parameters of this estimate.
+            let params = match d.calibration.as_deref() {
+                Some(data) => analysis::session_params(data, &s.params),
+                None => std::borrow::Cow::Borrowed(&s.params),
+            };
+            let stream = match super::feedback::stream_fpas(d, &e, &params) {
+                Ok(f) => Some(Arc::new(f)),
+                Err(x) => {
+                    warnings.push(format!("feedback lane: the streaming estimator could not run: {x}"));
+                    None
+                }
+            };
+            let compute_ms = t0.elapsed().as_secs_f64() * 1e3;
+            s.results =
+                Results { estimate: Some(Arc::new(e)), error: None, warnings, compute_ms, params_hash, stream };
         }
         Err(msg) => {
             // Keep the old estimate on screen, greyed by the error banner, so a typo does not blank the views.

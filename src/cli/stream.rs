@@ -516,7 +516,9 @@ fn feedback_summary(
             s.fired_compared,
             s.missed
         )?,
-        None => writeln!(w, "{who}: no optical FPA to judge the feedback against (a session with motion capture has one)")?,
+        None => {
+            writeln!(w, "{who}: no optical FPA to judge the feedback against (a session with motion capture has one)")?
+        }
     }
     Ok(())
 }

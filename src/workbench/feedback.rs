@@ -267,7 +267,11 @@ mod tests {
         assert_eq!(lane.strides.len(), e.strides.len());
         for (k, l) in lane.strides.iter().enumerate() {
             assert_eq!(l.stride, Some(k));
-            assert!(l.t_s > l.t_end_s && l.t_s - l.t_end_s < 1.0, "feedback {} s after the stride's end", l.t_s - l.t_end_s);
+            assert!(
+                l.t_s > l.t_end_s && l.t_s - l.t_end_s < 1.0,
+                "feedback {} s after the stride's end",
+                l.t_s - l.t_end_s
+            );
         }
         assert!(lane.judged, "the demo's truth is its reference");
         // The defaults: band 10–20°, mean of 3: the −4° and 8° strides ask for more toe-out, and some fire.

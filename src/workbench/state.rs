@@ -925,8 +925,7 @@ pub fn recompute(s: &mut AppState) {
                 }
             };
             let compute_ms = t0.elapsed().as_secs_f64() * 1e3;
-            s.results =
-                Results { estimate: Some(Arc::new(e)), error: None, warnings, compute_ms, params_hash, stream };
+            s.results = Results { estimate: Some(Arc::new(e)), error: None, warnings, compute_ms, params_hash, stream };
         }
         Err(msg) => {
             // Keep the old estimate on screen, greyed by the error banner, so a typo does not blank the views.

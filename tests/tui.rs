@@ -539,3 +539,227 @@ fn every_key_binding_in_the_help_does_what_it_says() {
     key(&mut t, &mut term, KeyCode::Char('q'), none);
     assert!(t.quit);
 }
+
+fn data(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(rel)
+}
+
+/// `fpalab tui FILE.csv`: one raw IMU recording without a session (x-io's short walk, a copy, since the
+/// review file is written beside it). The strides drawn are `fpalab analyze`'s (the library run on the
+/// same file with the same parameters), the calibration fallback is said on the warnings line, the summary
+/// says there is no optical reference, a threshold change re-runs, an exclusion lands in
+/// `short_walk.csv.review.toml`, the export carries the note and the warning.
+#[test]
+fn a_single_imu_file_in_80x24() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("short_walk.csv");
+    std::fs::copy(data("xio/short_walk.csv"), &file).unwrap();
+    let out = tmp.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let mut t = Tui::new(Core::default());
+    t.no_color = true;
+    t.export_dir = out.clone();
+    t.core.open(load::Request::Path(file.clone()));
+    t.core.wait_for_background();
+    assert!(t.core.state.results.error.is_none(), "{:?}", t.core.state.results.error);
+    let mut term = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    term.draw(|f| draw::draw(&mut t, f)).unwrap();
+    let s0 = screen(&term);
+
+    // The same strides as the library's analysis of the file (what `fpalab analyze` prints).
+    let p = fpalab::Params::default();
+    let a = fpalab::analysis::analyze_raw_file(&file, Some("xio"), fpalab::model::Side::Right, &p).unwrap();
+    let n0 = header_strides(&s0);
+    assert_eq!(n0, a.estimate.strides.len(), "{s0}");
+    assert!(n0 >= 10, "the short walk has strides: {n0}");
+    let e = t.core.state.results.estimate.clone().unwrap();
+    for (x, y) in e.strides.iter().zip(&a.estimate.strides) {
+        for (u, v) in [(x.fpa_pdp_deg, y.fpa_pdp_deg), (x.fpa_traj_deg, y.fpa_traj_deg)] {
+            assert!(u == v || (u.unwrap() - v.unwrap()).abs() < 1e-9, "{u:?} vs {v:?}");
+        }
+    }
+    let first = &e.strides[0];
+    let row0 = format!("0   {:.1}", first.t_start_s);
+    assert!(s0.contains(&row0), "stride 0 at {:.1} s in the table:\n{s0}", first.t_start_s);
+    assert!(s0.contains("short_walk.csv (natural, right)"), "the header names the file:\n{s0}");
+    assert!(s0.contains("│short_walk.csv"), "the trial pane shows the one file:\n{s0}");
+    assert!(a.warnings.iter().any(|w| w.contains("a single file lacks")), "{:?}", a.warnings);
+    assert!(s0.contains("⚠ calibration: dynamic needs calibration trials, which a single file lacks"), "{s0}");
+    assert!(s0.contains("no optical reference"), "the summary says why it is empty:\n{s0}");
+    assert!(s0.contains('–'), "no optical column values:\n{s0}");
+
+    // Charts: every one but the drift curve (which needs mocap, and says so) draws braille.
+    for _ in 0..4 {
+        let s = press(&mut t, &mut term, KeyCode::Char('c'));
+        let braille = s.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c));
+        match t.chart {
+            ChartKind::Drift => assert!(s.contains("The drift curve needs an optical reference"), "{s}"),
+            c => assert!(braille, "{c:?}:\n{s}"),
+        }
+    }
+
+    // A longer minimum stance: fewer strides, at once, the same count as the library's with that value.
+    focus_on(&mut t, &mut term, Focus::Params);
+    let row = param_rows().iter().position(|r| r.is_some_and(|s| s.key == "stance.min_duration_s")).unwrap();
+    for _ in 0..row {
+        press(&mut t, &mut term, KeyCode::Down);
+    }
+    press(&mut t, &mut term, KeyCode::Enter);
+    let s1 = retype(&mut t, &mut term, "0.6");
+    let mut p6 = p.clone();
+    p6.stance.min_duration_s = 0.6;
+    let a6 = fpalab::analysis::analyze_raw_file(&file, Some("xio"), fpalab::model::Side::Right, &p6).unwrap();
+    assert_eq!(header_strides(&s1), a6.estimate.strides.len(), "{s1}");
+    assert!(header_strides(&s1) < n0, "{s1}");
+    press(&mut t, &mut term, KeyCode::Char('D'));
+    t.core.wait_for_background();
+
+    // Exclude a stride with a note: the review file beside the recording.
+    focus_on(&mut t, &mut term, Focus::Strides);
+    press(&mut t, &mut term, KeyCode::Home);
+    press(&mut t, &mut term, KeyCode::Char('n'));
+    let k = t.core.state.selected.unwrap();
+    press(&mut t, &mut term, KeyCode::Char('x'));
+    let s = typed(&mut t, &mut term, "strap loose");
+    let review = std::fs::read_to_string(tmp.path().join("short_walk.csv.review.toml")).expect("review file");
+    assert!(review.contains("strap loose"), "{review}");
+    assert!(state::review_reasons(&t.core.state)[k].is_some());
+    assert!(s.contains("reviewer:"), "{s}");
+
+    // Export the stride table: the note and the calibration warning in the file.
+    press(&mut t, &mut term, KeyCode::Char('e'));
+    press(&mut t, &mut term, KeyCode::Enter);
+    let csv = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.to_string_lossy().ends_with("_steps.csv"))
+        .expect("a stride CSV");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.contains("reviewer: strap loose"), "{text}");
+    assert!(text.lines().any(|l| l.starts_with('#') && l.contains("a single file lacks")), "{text}");
+
+    // E exports the chart on screen through `figures`: the signals, then the selected stride; the same
+    // export again asks before it overwrites, n keeps the user's file, y replaces it.
+    let svg_of = |view: &str| -> std::path::PathBuf {
+        std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| p.to_string_lossy().ends_with(&format!("_{view}.svg")))
+            .unwrap_or_else(|| panic!("no {view} SVG in {}", out.display()))
+    };
+    for (chart, view, title) in [
+        (ChartKind::Signals, "signals", "Stance detector signals — short_walk.csv"),
+        (ChartKind::Stride, "step-inspector", "Free acceleration in F"),
+    ] {
+        while t.chart != chart {
+            press(&mut t, &mut term, KeyCode::Char('c'));
+        }
+        press(&mut t, &mut term, KeyCode::Char('E'));
+        let s = press(&mut t, &mut term, KeyCode::Enter);
+        assert!(!s.contains("Overwrite them?"), "{s}");
+        let svg = std::fs::read_to_string(svg_of(view)).unwrap();
+        assert!(svg.contains(title), "the {view} figure: {}", &svg[..svg.len().min(400)]);
+        assert!(svg_of(view).with_extension("png").exists());
+    }
+    let stride_svg = svg_of("step-inspector");
+    std::fs::write(&stride_svg, "mine").unwrap();
+    press(&mut t, &mut term, KeyCode::Char('E'));
+    let s = press(&mut t, &mut term, KeyCode::Enter);
+    assert!(s.contains("Overwrite them?") && s.contains("step-inspector.svg"), "{s}");
+    press(&mut t, &mut term, KeyCode::Char('n'));
+    assert_eq!(std::fs::read_to_string(&stride_svg).unwrap(), "mine", "n keeps the user's figure");
+    press(&mut t, &mut term, KeyCode::Char('E'));
+    press(&mut t, &mut term, KeyCode::Enter);
+    let s = press(&mut t, &mut term, KeyCode::Char('y'));
+    assert!(!s.contains("Overwrite them?"), "{s}");
+    assert!(std::fs::read_to_string(&stride_svg).unwrap().contains("Free acceleration in F"), "y overwrote it");
+    press(&mut t, &mut term, KeyCode::Char('q'));
+    assert!(t.quit);
+}
+
+/// Cells drawn with a colour (foreground or background other than the terminal's own).
+fn coloured(term: &Terminal<TestBackend>) -> usize {
+    let b = term.backend().buffer();
+    b.content().iter().filter(|c| c.fg != ratatui::style::Color::Reset || c.bg != ratatui::style::Color::Reset).count()
+}
+
+/// `NO_COLOR`: no cell of any screen (every chart, the A/B compare, an error, the help, the messages, the
+/// preset menu, the "overwrite?" question) carries a colour, while the same screens with colours on do, so
+/// the check can fail. The meaning stays in text and glyphs: each series of the FPA chart has its own
+/// marker named in the legend, the thresholds are written in the signal panels' titles, errors and
+/// warnings are prefixed, the selection is reversed video.
+#[test]
+fn no_color_draws_no_colour_and_keeps_the_meaning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = sessioncommon::session_copy(tmp.path(), "P02");
+    let mut screens = Vec::new();
+    for no_color in [true, false] {
+        let mut t = Tui::new(Core::default());
+        t.no_color = no_color;
+        t.export_dir = tmp.path().to_path_buf();
+        t.core.open(load::Request::Path(dir.clone()));
+        t.core.wait_for_background();
+        let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+        let mut count = 0;
+        let mut look = |t: &mut Tui, term: &mut Terminal<TestBackend>, code: KeyCode, what: &str| {
+            let s = press(t, term, code);
+            let n = coloured(term);
+            if no_color {
+                assert_eq!(n, 0, "{n} coloured cells with NO_COLOR ({what}):\n{s}");
+            }
+            count += n;
+            s
+        };
+        press(&mut t, &mut term, KeyCode::Char('n')); // a stride selected
+        press(&mut t, &mut term, KeyCode::Char('a')); // A pinned
+        let mut fpa = String::new();
+        for _ in 0..4 {
+            let s = look(&mut t, &mut term, KeyCode::Char('c'), "a chart");
+            if t.chart == ChartKind::Fpa {
+                fpa = s;
+            } else if t.chart == ChartKind::Signals {
+                let p = &t.core.state.params.stance;
+                let thr = format!("thr {}, {}", p.acc_norm_min_mps2, p.acc_norm_max_mps2);
+                assert!(s.contains(&thr), "the thresholds in words: `{thr}`\n{s}");
+            }
+        }
+        focus_on(&mut t, &mut term, Focus::Params);
+        let row = param_rows().iter().position(|r| r.is_some_and(|s| s.key == "stance.gyr_norm_max_dps")).unwrap();
+        for _ in 0..row {
+            press(&mut t, &mut term, KeyCode::Down);
+        }
+        press(&mut t, &mut term, KeyCode::Enter);
+        let s = retype(&mut t, &mut term, "-5");
+        // The estimator's error comes first on the warnings line (the views show the last valid results).
+        assert!(s.contains(" ⚠ invalid parameters: parameter `stance.gyr_norm_max_dps`"), "{s}");
+        look(&mut t, &mut term, KeyCode::Char('d'), "after the reset");
+        look(&mut t, &mut term, KeyCode::Char('?'), "the help");
+        look(&mut t, &mut term, KeyCode::Esc, "closing the help");
+        look(&mut t, &mut term, KeyCode::Char('m'), "the messages");
+        look(&mut t, &mut term, KeyCode::Esc, "closing the messages");
+        look(&mut t, &mut term, KeyCode::Char('P'), "the preset menu");
+        look(&mut t, &mut term, KeyCode::Esc, "closing the preset menu");
+        std::fs::write(tmp.path().join("mine.toml"), "x").unwrap();
+        look(&mut t, &mut term, KeyCode::Char('S'), "the path prompt");
+        let s = retype(&mut t, &mut term, tmp.path().join("mine.toml").to_str().unwrap());
+        assert!(s.contains("Overwrite them?"), "{s}");
+        assert_eq!(coloured(&term) == 0, no_color, "the overwrite question");
+        look(&mut t, &mut term, KeyCode::Char('n'), "after the answer");
+        if no_color {
+            // Each series its own glyph, named in the legend.
+            for name in ["PDP ⠂", "traj •", "optical ▪", "A PDP ×", "selected █"] {
+                assert!(fpa.contains(name), "legend `{name}`:\n{fpa}");
+            }
+            assert!(fpa.contains('•') && fpa.chars().any(|c| c == '▀' || c == '▄'), "{fpa}");
+            let b = term.backend().buffer();
+            assert!(
+                b.content().iter().any(|c| c.modifier.contains(ratatui::style::Modifier::REVERSED)),
+                "the selection and the header are in reverse video"
+            );
+        } else {
+            assert!(count > 100, "with colours on the screens are coloured: {count} cells");
+        }
+        screens.push(count);
+    }
+    assert_eq!(screens[0], 0);
+}

@@ -9,12 +9,14 @@ pub use app::Tui;
 
 use crate::workbench::{load, Core};
 use crossterm::event::{self, DisableMouseCapture, EnableMouseCapture, Event};
-use crossterm::execute;
+use crossterm::{cursor, execute};
 use std::path::PathBuf;
 use std::time::Duration;
 
 /// Open the terminal workbench on `path` (a session, cohort or IMU file; the demo if it does not exist).
-/// The terminal is restored on exit, on error and on panic.
+/// The terminal is restored on exit, on error and on panic: raw mode off, the alternate screen left, mouse
+/// capture off, the cursor shown (`tests/tui_tmux.rs` checks each in a real terminal). Without a terminal
+/// (no tty on stdin/stdout, e.g. a batch job) it fails before drawing anything, saying so.
 pub fn run(path: PathBuf) -> anyhow::Result<()> {
     let mut tui = Tui::new(Core::default());
     if path.exists() {
@@ -26,11 +28,23 @@ pub fn run(path: PathBuf) -> anyhow::Result<()> {
         ))));
         tui.core.open(load::Request::Demo { duration_s: 120.0 });
     }
-    let mut terminal = ratatui::try_init()?;
-    // ratatui's panic hook leaves raw mode and the alternate screen; turn mouse capture off before it.
+    let mut terminal = match ratatui::try_init() {
+        Ok(t) => t,
+        Err(e) => {
+            // Raw mode may be on already (the alternate screen is what failed): undo what was done.
+            if crossterm::terminal::is_raw_mode_enabled().unwrap_or(false) {
+                ratatui::restore();
+            }
+            anyhow::bail!(
+                "fpalab tui needs a terminal ({e}); for a batch run use `fpalab analyze` or `fpalab validate`"
+            );
+        }
+    };
+    // ratatui's panic hook leaves raw mode and the alternate screen; turn mouse capture off and show the
+    // cursor before it (the panic message is then printed on the normal screen).
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let _ = execute!(std::io::stdout(), DisableMouseCapture);
+        let _ = execute!(std::io::stdout(), DisableMouseCapture, cursor::Show);
         hook(info);
     }));
     let mouse = execute!(std::io::stdout(), EnableMouseCapture).is_ok();
@@ -38,14 +52,26 @@ pub fn run(path: PathBuf) -> anyhow::Result<()> {
     if mouse {
         let _ = execute!(std::io::stdout(), DisableMouseCapture);
     }
+    let _ = execute!(std::io::stdout(), cursor::Show);
     ratatui::restore();
     result
+}
+
+/// Debug builds only: `FPALAB_TUI_TEST_PANIC=1` panics after the first frame, with raw mode, the alternate
+/// screen and mouse capture on, so `tests/tui_tmux.rs` can check the terminal is restored after a panic.
+/// No input is known to panic the app (that would be a bug to fix); release builds do not read it.
+fn test_panic() {
+    #[cfg(debug_assertions)]
+    if std::env::var_os("FPALAB_TUI_TEST_PANIC").is_some_and(|v| v == "1") {
+        panic!("FPALAB_TUI_TEST_PANIC=1: the test-only panic after the first frame");
+    }
 }
 
 fn event_loop(terminal: &mut ratatui::DefaultTerminal, tui: &mut Tui) -> anyhow::Result<()> {
     loop {
         tui.core.poll();
         terminal.draw(|f| draw::draw(tui, f))?;
+        test_panic();
         if tui.quit {
             return Ok(());
         }

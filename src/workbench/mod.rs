@@ -254,13 +254,15 @@ impl Core {
         }
     }
 
-    /// Every warning about what is on screen, sorted, each once: the estimator's error, its and the
+    /// Every warning about what is on screen, each once: first the estimator's error (the views show the
+    /// last valid results meanwhile), then, sorted, its and the
     /// plausibility checks' warnings, the background validation's error, the open trial's synchronisation
     /// and validation warnings, the exclusions note when most strides are left out, and the review file's
     /// reviewer-excluded and stale exclusions. Both front ends list these (the CLI prints the same kinds).
     pub fn warnings(&self) -> Vec<String> {
         let s = &self.state;
         let mut w = Vec::new();
+        let mut first = None;
         if let Some(e) = &s.results.error {
             let invalid = !param_edit::field_errors(&s.params).is_empty();
             let head = if invalid { "invalid parameters" } else { "the estimator could not run" };
@@ -269,7 +271,7 @@ impl Core {
             } else {
                 String::new()
             };
-            w.push(format!("{head}: {e}{tail}"));
+            first = Some(format!("{head}: {e}{tail}"));
         }
         w.extend(s.results.warnings.iter().cloned());
         if let Some(e) = &self.stats.error {
@@ -298,6 +300,8 @@ impl Core {
         }
         w.sort();
         w.dedup();
+        // The estimator's error first: what the views show is stale until it is fixed.
+        w.splice(0..0, first);
         w
     }
 

@@ -140,16 +140,36 @@ fn pca_mount(
     mode: CalibrationMode,
     what: &str,
 ) -> Result<SensorToFoot> {
-    let name = mode.as_str();
     let (z, _spread) = gravity_direction(static_acc_s_mps2)?;
-    if flexion_gyr_s_radps.len() < 10 {
-        return Err(Error::Other(format!("{name} calibration: {what} have fewer than 10 rotating samples")));
-    }
     let mut m = Matrix3::zeros();
     for w in flexion_gyr_s_radps {
         m += w * w.transpose();
     }
-    m /= flexion_gyr_s_radps.len() as f64;
+    mount_from_rotation_sums(&z, &m, flexion_gyr_s_radps.len(), mode, what)
+}
+
+/// The walking calibration ([`walking`]) from running sums, as a stream builds it stride by stride
+/// (`crate::stream`): `up_s` the unit up direction in S (from [`gravity_direction`] of a still period),
+/// `sum_wwt` the sum of `ω·ωᵀ` over the `n` swing samples so far (ω rad/s, S). Summed in the same order as
+/// [`walking`] sums them, the result is the same to the last bit.
+pub fn walking_from_sums(up_s: &Vector3<f64>, sum_wwt: &Matrix3<f64>, n: usize) -> Result<SensorToFoot> {
+    mount_from_rotation_sums(up_s, sum_wwt, n, CalibrationMode::Walking, "the walking strides")
+}
+
+fn mount_from_rotation_sums(
+    up_s: &Vector3<f64>,
+    sum_wwt: &Matrix3<f64>,
+    n: usize,
+    mode: CalibrationMode,
+    what: &str,
+) -> Result<SensorToFoot> {
+    let name = mode.as_str();
+    let z = *up_s;
+    if n < 10 {
+        return Err(Error::Other(format!("{name} calibration: {what} have fewer than 10 rotating samples")));
+    }
+    let mut m = *sum_wwt;
+    m /= n as f64;
     let eig = m.symmetric_eigen();
     let mut idx = [0usize, 1, 2];
     idx.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));

@@ -247,3 +247,41 @@ fn feedback_simulation() {
     );
     assert_eq!(fpalab(&["stream", "sample_sessions/P01", "--feedback", "20:10"]).status.code(), Some(2));
 }
+
+/// `--calibration walking`: the stream says when the walking calibration settled (a `calibration-settled`
+/// event before any FPA, within the first 20 strides), the report repeats it with its angle to the
+/// whole-trial (batch) walking calibration, and standard input (a live stream, no whole walk to look at)
+/// settles the same way, from the same samples, at the same stride.
+#[test]
+fn the_walking_calibration_settles_and_says_when() {
+    let file = "sample_sessions/P01/10min.csv";
+    let o = fpalab(&["stream", file, "--side", "right", "--calibration", "walking", "--jsonl", "--report"]);
+    let all: Vec<Value> =
+        String::from_utf8_lossy(&o.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let k = all.iter().position(|v| v["event"] == "calibration-settled").expect("a calibration-settled event");
+    assert!(all[..k].iter().all(|v| v["event"] == "warning"), "nothing but warnings before it");
+    let c = &all[k];
+    assert_eq!(c["criterion_met"], true);
+    let strides = c["strides"].as_u64().unwrap();
+    assert!((5..=20).contains(&strides), "settled after {strides} strides");
+    assert!(c["tilt"].as_str().unwrap().contains("still period"), "{c}");
+    let fpas: Vec<&Value> = all.iter().filter(|v| v["event"] == "fpa").collect();
+    assert!(fpas.len() > 400 && fpas.iter().all(|f| f["known_at_s"].as_f64() >= c["known_at_s"].as_f64()));
+    let r = all.iter().find(|v| v["event"] == "report").unwrap();
+    let w = &r["walking_settled"][0];
+    assert_eq!(w["strides"], c["strides"]);
+    let deg = w["deg_from_whole_trial"].as_f64().unwrap();
+    assert!(deg > 0.0 && deg < 5.0, "{deg}° from the whole trial's calibration");
+    // Standard input: the same samples, the same settling.
+    let b = ["stream", "-", "--side", "right", "--calibration", "walking", "--jsonl"];
+    let s = events(&with_stdin(&b, &std::fs::read(root().join(file)).unwrap()), "calibration-settled");
+    assert_eq!(s.len(), 1);
+    assert_eq!(
+        (s[0]["strides"].clone(), s[0]["swing_samples"].clone()),
+        (c["strides"].clone(), c["swing_samples"].clone())
+    );
+    // Text: the line that says so.
+    let t = fpalab(&["stream", "sample_sessions/P01", "--trial", "NW", "--calibration", "walking", "--report"]);
+    let t = String::from_utf8_lossy(&t.stdout);
+    assert!(t.contains("walking calibration settled after"), "{t}");
+}

@@ -356,6 +356,7 @@ fn events_are_causal_and_ordered() {
                 *known_at_sample
             }
             StreamEvent::Lost { .. } => panic!("nothing lost"),
+            StreamEvent::CalibrationSettled(_) => panic!("the calibration was given up front"),
         };
         assert!(k >= last_known, "events in time order");
         last_known = k;

@@ -9,7 +9,9 @@ use crate::params::{CalibrationMode, Params};
 use crate::stream::feedback::{self, Feedback, FeedbackConfig, FeedbackDecision, FeedbackRule};
 use crate::stream::lines::LineReader;
 use crate::stream::replay;
-use crate::stream::{LatencySummary, StreamConfig, StreamEstimator, StreamEvent, StreamSample};
+use crate::stream::{
+    LatencySummary, SettledCalibration, StreamConfig, StreamEstimator, StreamEvent, StreamSample, WalkingSettle,
+};
 use anyhow::{bail, Context};
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
@@ -21,7 +23,9 @@ use std::time::{Duration, Instant};
 /// from the session's trials, computed as `analyze` computes it), or `-`: Movella DOT CSV lines on
 /// standard input (a device bridge piping into it; preamble, header row, data rows). The strides and FPAs
 /// are those of `analyze` (docs/streaming.md); each line says how long after the stride's end it was
-/// known. A stride's final flags (`short`, `long`, `turning`) follow 3 strides later.
+/// known. A stride's final flags (`short`, `long`, `turning`) follow 3 strides later. With
+/// `--calibration walking` the stream estimates the walking calibration from its first strides and says
+/// when it settled; the strides until then get their FPAs at that moment.
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "Examples:\n  fpalab stream sample_sessions/P01 --trial NW\n  fpalab stream sample_sessions/P01 --trial NW --jsonl\n  fpalab stream sample_sessions/P01 --trial NW --report\n  fpalab stream sample_sessions/P01/nw.csv --side right --calibration none --realtime\n  cat sample_sessions/P01/nw.csv | fpalab stream - --side right --calibration none"
@@ -33,7 +37,9 @@ pub struct Args {
     #[arg(long)]
     pub trial: Option<String>,
     /// Sensor-to-foot calibration (overrides the parameter file): fixture, dynamic, optical, walking, none.
-    /// Standard input: none, or fixture / optical from the calibration trials of --session.
+    /// `walking` settles during the stream (tilt from the session's static trial, else from the first
+    /// still second). Standard input: none, walking, or fixture / optical from the calibration trials of
+    /// --session.
     #[arg(long, value_parser = |s: &str| s.parse::<CalibrationMode>())]
     pub calibration: Option<CalibrationMode>,
     /// Instrumented foot; required for a single IMU file and standard input.
@@ -100,6 +106,9 @@ fn parse_fb_method(s: &str) -> Result<bool, String> {
 
 /// One stream to run: who it is and what the estimator gets.
 struct Job {
+    /// `--calibration walking`: the stream estimates it ([`WalkingSettle`], the tilt from the session's
+    /// static trial when it has one).
+    walking: Option<WalkingSettle>,
     /// Optical FPA of the validated straight strides, by stride start time (s): the feedback's reference.
     optical: Option<Vec<(f64, f64)>>,
     participant: String,
@@ -151,6 +160,7 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
                     let inputs = analysis::trial_inputs(&s, t, &data, params)
                         .with_context(|| format!("{} trial {}", s.participant, t.name))?;
                     out.push(Job {
+                        walking: walking_settle(params, data.static_acc_s_mps2.as_deref())?,
                         optical: None,
                         participant: s.participant.clone(),
                         trial: t.name.clone(),
@@ -182,6 +192,7 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
             let mut inputs = analysis::recording_inputs(&f, rec, side, params)?;
             inputs.warnings.extend(analysis::default_sensor_position_warning(params));
             out.push(Job {
+                walking: walking_settle(params, None)?,
                 optical: None,
                 participant: String::new(),
                 trial: f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
@@ -192,6 +203,22 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
         }
     }
     Ok(out)
+}
+
+/// With `calibration = walking`, how the stream estimates it: the tilt from the static trial's specific
+/// force when there is one (as the batch takes it), else from the stream.
+fn walking_settle(
+    params: &Params,
+    static_acc: Option<&[nalgebra::Vector3<f64>]>,
+) -> anyhow::Result<Option<WalkingSettle>> {
+    if params.calibration != CalibrationMode::Walking {
+        return Ok(None);
+    }
+    let up_s = match static_acc {
+        Some(a) => Some(crate::calibration::gravity_direction(a).context("walking calibration: the static trial")?.0),
+        None => None,
+    };
+    Ok(Some(WalkingSettle { up_s, ..WalkingSettle::default() }))
 }
 
 /// The optical FPA of every straight stride of each job's trial, from `fpalab validate`'s matching (the
@@ -238,6 +265,9 @@ struct Totals {
     traj_s: Vec<f64>,
     final_s: Vec<f64>,
     busy: Duration,
+    /// Each walking calibration that settled: the stream's name, when, and its angle to the whole-trial
+    /// (batch) walking calibration, degrees (`None` on standard input).
+    settled: Vec<(String, SettledCalibration, Option<f64>)>,
 }
 
 /// Prints events and keeps what `--report` needs.
@@ -250,6 +280,8 @@ struct Printer<'a> {
     pdp_t: std::collections::HashMap<usize, (Option<f64>, f64)>,
     feedback: Option<Feedback>,
     decisions: Vec<(FeedbackDecision, f64)>,
+    /// The walking calibration, once it settled.
+    settled: Option<SettledCalibration>,
 }
 
 impl Printer<'_> {
@@ -341,6 +373,19 @@ impl Printer<'_> {
                     writeln!(w, "{:>6} flags: {}", stride.index, row.flags)?;
                 }
             }
+            StreamEvent::CalibrationSettled(c) => {
+                self.settled = Some((**c).clone());
+                if self.args.jsonl {
+                    let mut v = serde_json::to_value(&**c)?;
+                    if let Some(o) = v.as_object_mut() {
+                        o.insert("event".into(), "calibration-settled".into());
+                        o.insert("trial".into(), self.meta.trial.clone().into());
+                    }
+                    writeln!(w, "{v}")?;
+                } else {
+                    writeln!(w, "{}", settled_text(c))?;
+                }
+            }
             StreamEvent::Lost { stride, reason } => {
                 tot.lost += 1;
                 if self.args.jsonl {
@@ -352,6 +397,23 @@ impl Printer<'_> {
         }
         Ok(())
     }
+}
+
+/// `walking calibration settled after 10 strides (412 swing samples), at 14.32 s: …`.
+fn settled_text(c: &SettledCalibration) -> String {
+    let how = if c.criterion_met {
+        format!("its foot axis moved ≤ {:.2}° over the last strides", c.spread_deg)
+    } else {
+        "the stream ended before the criterion held; the last estimate is used".into()
+    };
+    format!(
+        "       walking calibration settled after {} strides ({} swing samples, tilt from {}{}), at {:.2} s: {how}",
+        c.strides,
+        c.swing_samples,
+        c.tilt,
+        if c.forward_flipped { ", forward sign turned" } else { "" },
+        c.known_at_s
+    )
 }
 
 fn header(w: &mut impl Write, args: &Args, who: &str, cal: &SensorToFoot, warnings: &[String]) -> anyhow::Result<()> {
@@ -374,8 +436,9 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
     let sig = &t.signals;
     let who = if job.participant.is_empty() { job.trial.clone() } else { format!("{} {}", job.participant, job.trial) };
     header(w, args, &who, &t.sensor_to_foot, &t.warnings)?;
-    let cfg =
+    let mut cfg =
         StreamConfig::new(sig.rate_hz, t.side, t.sensor_to_foot.clone(), t.params.clone(), sig.acc_from_increments);
+    cfg.walking = job.walking.clone();
     let mut est = StreamEstimator::new(cfg)?;
     let mut printer = Printer {
         args,
@@ -390,6 +453,7 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         pdp_t: Default::default(),
         feedback: feedback_of(args),
         decisions: Vec::new(),
+        settled: None,
     };
     let missing = replay::missing_before(sig);
     let mut ev = Vec::with_capacity(16);
@@ -432,8 +496,15 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
     // The trial's plausibility checks, on the streamed strides (the batch's checks).
     let mut e = crate::estimate::Estimate::empty();
     e.side = t.side;
-    e.sensor_to_foot = t.sensor_to_foot.clone();
+    e.sensor_to_foot = est.config().sensor_to_foot.clone();
     e.strides = strides;
+    if let Some(c) = printer.settled.take() {
+        let angle = crate::calibration::angle_between(&c.sensor_to_foot.r_fs, &t.sensor_to_foot.r_fs).to_degrees();
+        if !args.jsonl {
+            writeln!(w, "{who}: the settled walking calibration is {angle:.2}° from the whole trial's (the batch's)")?;
+        }
+        tot.settled.push((who.clone(), c, Some(angle)));
+    }
     for x in crate::estimate::plausibility::check(&e, &t.params) {
         if args.jsonl {
             writeln!(w, "{}", serde_json::json!({"event": "warning", "trial": who, "warning": x}))?;
@@ -544,6 +615,15 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
                 "latency_traj": l(&traj),
                 "latency_final": l(&fin),
                 "us_per_sample": us_per_sample,
+                "walking_settled": tot.settled.iter().map(|(who, c, angle)| serde_json::json!({
+                    "trial": who,
+                    "strides": c.strides,
+                    "known_at_s": c.known_at_s,
+                    "swing_samples": c.swing_samples,
+                    "spread_deg": c.spread_deg,
+                    "criterion_met": c.criterion_met,
+                    "deg_from_whole_trial": angle,
+                })).collect::<Vec<_>>(),
             })
         )?;
         return Ok(());
@@ -567,12 +647,24 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
     writeln!(w, "{}", line("trajectory", "the next mid-stance midpoint", &traj))?;
     writeln!(w, "{}", line("final flags", "the next mid-stance midpoint", &fin))?;
     writeln!(w, "  processing {us_per_sample:.2} µs per sample (this run, wall clock; see benches/stream.rs)")?;
+    for (who, c, angle) in &tot.settled {
+        let from = angle.map_or(String::new(), |a| format!(", {a:.2}° from the whole trial's"));
+        writeln!(
+            w,
+            "  walking calibration, {who}: settled after {} strides at {:.2} s ({} swing samples{from}){}",
+            c.strides,
+            c.known_at_s,
+            c.swing_samples,
+            if c.criterion_met { "" } else { "; the stream ended before the criterion held" }
+        )?;
+    }
     Ok(())
 }
 
 /// `fpalab stream -`: DOT CSV lines from standard input.
 fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
     let side = args.side.context("standard input needs --side left|right")?;
+    let mut walking = None;
     let cal = match (params.calibration, &args.session) {
         (CalibrationMode::None, _) => SensorToFoot::identity(),
         (mode @ (CalibrationMode::Fixture | CalibrationMode::Optical), Some(path)) => {
@@ -595,9 +687,27 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
                 },
             }
         }
+        (CalibrationMode::Walking, _) => {
+            let static_acc = match &args.session {
+                Some(path) => {
+                    let s = crate::io::manifest::load_session(&if path.is_dir() {
+                        path.join("session.toml")
+                    } else {
+                        path.clone()
+                    })?;
+                    let data = analysis::load_calibration_data(&s)?;
+                    *params = analysis::session_params(&data, params).into_owned();
+                    data.static_acc_s_mps2
+                }
+                None => None,
+            };
+            walking = walking_settle(params, static_acc.as_deref())?;
+            // Until it settles; the header and the rows name the mode.
+            SensorToFoot { mode: CalibrationMode::Walking, ..SensorToFoot::identity() }
+        }
         (mode, _) => bail!(
-            "standard input: --calibration {} cannot be given up front (dynamic and walking take their forward \
-             sign or axes from the whole walk); use none, or fixture / optical with --session",
+            "standard input: --calibration {} cannot be given up front (dynamic takes its forward sign from the \
+             whole walk); use none, walking, or fixture / optical with --session",
             mode.as_str()
         ),
     };
@@ -619,6 +729,7 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         pdp_t: Default::default(),
         feedback: feedback_of(args),
         decisions: Vec::new(),
+        settled: None,
     };
     header(&mut stdout, args, "stdin", &cal, &[])?;
     let mut ev = Vec::with_capacity(16);
@@ -652,7 +763,8 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         };
         if est.is_none() {
             let rate = reader.rate_hz().context("standard input: no sample rate")?;
-            let cfg = StreamConfig::new(rate, side, cal.clone(), params.clone(), reader.increments());
+            let mut cfg = StreamConfig::new(rate, side, cal.clone(), params.clone(), reader.increments());
+            cfg.walking = walking.clone();
             tot.rate_hz = rate;
             est = Some(StreamEstimator::new(cfg)?);
         }
@@ -674,9 +786,12 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         printer.event(&x, &mut stdout, &mut tot)?;
     }
     tot.variance_delay = e.variance_delay_samples();
+    if let Some(c) = printer.settled.take() {
+        tot.settled.push(("stdin".into(), c, None));
+    }
     let mut est_all = crate::estimate::Estimate::empty();
     est_all.side = side;
-    est_all.sensor_to_foot = cal;
+    est_all.sensor_to_foot = e.config().sensor_to_foot.clone();
     est_all.strides = strides;
     for x in crate::estimate::plausibility::check(&est_all, params) {
         if args.jsonl {

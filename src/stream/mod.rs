@@ -87,6 +87,69 @@ pub struct StreamConfig {
     /// Longest span of samples kept, s: the memory bound (a stride or standing period longer than this is
     /// [`StreamEvent::Lost`]).
     pub max_buffer_s: f64,
+    /// Estimate the walking calibration from the stream itself (`sensor_to_foot` is then ignored): see
+    /// [`WalkingSettle`]. `None`: the calibration is `sensor_to_foot`, given up front.
+    pub walking: Option<WalkingSettle>,
+}
+
+/// The walking calibration estimated while streaming ([`crate::calibration::walking`], as
+/// `calibration = "walking"` computes it in the batch, from the strides so far), and when it counts as
+/// settled.
+///
+/// The tilt is `up_s` (from a static calibration trial, given up front) or the specific force of the
+/// first stance of at least [`crate::orientation::LEVEL_STILL_S`] (1 s), as the batch takes it. After every
+/// stance the medio-lateral axis is the principal axis of the gyroscope over all swing samples so far
+/// (samples outside every stance with ‖ω‖ above `stance.gyr_norm_max_dps`, the batch's selection), and
+/// the candidate calibration's foot x axis is kept. **Settled**: at least `min_strides` strides closed and
+/// the newest candidate's x axis within `max_change_deg` of each of the previous `window_strides`
+/// candidates'. The forward sign is then fixed as [`crate::estimate::resolve_forward`] does (the median
+/// stride end point ahead of the foot) on the strides so far, the calibration is frozen, the strides held
+/// back until then get their FPAs ([`StreamEvent::CalibrationSettled`] first), and every later stride is
+/// computed with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkingSettle {
+    /// Unit up direction in the sensor frame S from a static calibration trial; `None`: from the first
+    /// still period of ≥ 1 s in the stream.
+    pub up_s: Option<Vector3<f64>>,
+    /// Fewest strides before the calibration can settle.
+    pub min_strides: usize,
+    /// Strides over which the candidate must have stayed put.
+    pub window_strides: usize,
+    /// Largest angle between the newest candidate's foot x axis and each of the previous
+    /// `window_strides` ones, degrees.
+    pub max_change_deg: f64,
+}
+
+impl Default for WalkingSettle {
+    /// Tilt from the stream; settled after ≥ 10 strides when the axis moved ≤ 1° over the last 5
+    /// (docs/streaming.md gives what these cost against the whole-trial calibration).
+    fn default() -> Self {
+        WalkingSettle { up_s: None, min_strides: 10, window_strides: 5, max_change_deg: 1.0 }
+    }
+}
+
+/// The walking calibration at the moment it settled ([`StreamEvent::CalibrationSettled`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SettledCalibration {
+    /// The calibration every FPA of the stream uses.
+    #[serde(skip)]
+    pub sensor_to_foot: SensorToFoot,
+    /// Strides closed when it settled.
+    pub strides: usize,
+    /// Swing samples of the principal axis.
+    pub swing_samples: usize,
+    /// The largest angle between the settled foot x axis and the previous `window_strides` candidates',
+    /// degrees (≤ `max_change_deg` unless `criterion_met` is false).
+    pub spread_deg: f64,
+    /// The criterion held (false: the stream ended first and the last candidate was taken).
+    pub criterion_met: bool,
+    /// Where the tilt came from.
+    pub tilt: String,
+    /// The forward sign was turned (most strides ended behind the foot with the first guess).
+    pub forward_flipped: bool,
+    /// When it settled: the sample received last, and its time (s).
+    pub known_at_sample: usize,
+    pub known_at_s: f64,
 }
 
 /// Default [`StreamConfig::max_buffer_s`], s: ten times a slow stride, and a standing period of up to
@@ -102,7 +165,21 @@ impl StreamConfig {
         params: Params,
         acc_from_increments: bool,
     ) -> Self {
-        StreamConfig { rate_hz, side, sensor_to_foot, params, acc_from_increments, max_buffer_s: DEFAULT_MAX_BUFFER_S }
+        StreamConfig {
+            rate_hz,
+            side,
+            sensor_to_foot,
+            params,
+            acc_from_increments,
+            max_buffer_s: DEFAULT_MAX_BUFFER_S,
+            walking: None,
+        }
+    }
+
+    /// The same, estimating the walking calibration from the stream ([`WalkingSettle`]).
+    pub fn with_walking(mut self, settle: WalkingSettle) -> Self {
+        self.walking = Some(settle);
+        self
     }
 }
 
@@ -142,9 +219,37 @@ pub enum StreamEvent {
     Fpa(StrideFpa),
     /// A stride with its final flags and (smoothed) FPAs: the batch's stride.
     Stride { stride: Stride, known_at_sample: usize, known_at_s: f64 },
-    /// A stride the window could not hold (longer than `max_buffer_s`).
+    /// A stride the window could not hold (longer than `max_buffer_s`), or one left without FPAs because
+    /// the walking calibration never settled.
     Lost { stride: usize, reason: String },
+    /// The walking calibration settled ([`WalkingSettle`]): the strides held back until now follow.
+    CalibrationSettled(Box<SettledCalibration>),
 }
+
+/// The walking calibration while it is being estimated ([`WalkingSettle`]).
+#[derive(Debug, Clone)]
+struct Walking {
+    settle: WalkingSettle,
+    up_s: Option<Vector3<f64>>,
+    tilt: String,
+    /// Σ ω·ωᵀ over the swing samples so far, and their number.
+    sum_wwt: nalgebra::Matrix3<f64>,
+    n_swing: usize,
+    /// The next sample whose swing membership is not yet counted.
+    swing_from: usize,
+    /// Foot x axes (S) of the last candidates, newest last.
+    candidates: VecDeque<Vector3<f64>>,
+    /// Stride pairs closed before the calibration settled (computed when it does).
+    deferred: VecDeque<(Stance, Stance)>,
+    /// `q_LS` at the first stance's heading sample (the heading of the first stride).
+    first_quat: Option<UnitQuaternion<f64>>,
+    settled: Option<SettledCalibration>,
+    /// Why no candidate could be made yet (the last error), for the end of a stream that never settled.
+    why_not: String,
+}
+
+/// Most strides held back while the walking calibration settles (older ones are reported lost).
+const MAX_DEFERRED: usize = 512;
 
 /// The recent samples, by recording index, contiguous (`base` = the index of the first one kept).
 #[derive(Debug, Clone)]
@@ -318,6 +423,7 @@ pub struct StreamEstimator {
     pairs: Vec<Stance>,
     finished: bool,
     lost_strides: usize,
+    walking: Option<Walking>,
 }
 
 impl StreamEstimator {
@@ -366,6 +472,19 @@ impl StreamEstimator {
             pairs: Vec::with_capacity(8),
             finished: false,
             lost_strides: 0,
+            walking: cfg.walking.clone().map(|settle| Walking {
+                tilt: if settle.up_s.is_some() { "the static trial".into() } else { String::new() },
+                up_s: settle.up_s.map(|u| u.normalize()),
+                sum_wwt: nalgebra::Matrix3::zeros(),
+                n_swing: 0,
+                swing_from: 0,
+                candidates: VecDeque::with_capacity(settle.window_strides + 2),
+                deferred: VecDeque::with_capacity(64),
+                first_quat: None,
+                settled: None,
+                why_not: "no stance yet".into(),
+                settle,
+            }),
             setup,
             cfg,
         })
@@ -421,6 +540,19 @@ impl StreamEstimator {
     /// before 4 stances.
     pub fn recovery_medians(&self) -> Option<(f64, f64)> {
         (self.n_stances >= 4).then(|| (self.d_hist.median(), self.g_hist.median()))
+    }
+
+    /// The walking calibration once it settled (`None` before, or when the calibration was given).
+    pub fn settled_calibration(&self) -> Option<&SettledCalibration> {
+        self.walking.as_ref()?.settled.as_ref()
+    }
+
+    /// The walking calibration from every swing sample so far (before its forward sign is fixed, which
+    /// the settled one takes): at the end of a stream this is the batch's [`crate::calibration::walking`]
+    /// on the same samples. `None` without a tilt or with fewer than 10 swing samples.
+    pub fn walking_estimate(&self) -> Option<SensorToFoot> {
+        let w = self.walking.as_ref()?;
+        crate::calibration::walking_from_sums(w.up_s.as_ref()?, &w.sum_wwt, w.n_swing).ok()
     }
 
     /// The latency of the stillness decision, samples: the local-variance half window.
@@ -483,6 +615,14 @@ impl StreamEstimator {
                 self.on_stance(st, out);
             }
         }
+        if self.walking.as_ref().is_some_and(|w| w.settled.is_none()) {
+            self.settle(false, out);
+        }
+        if let Some(w) = &mut self.walking {
+            // The swing samples after the last stance (the batch counts them too).
+            let (base, n) = (self.win.base, self.win.n);
+            accumulate_swing(w, &self.win, base, n, self.cfg.params.stance.gyr_norm_max_dps);
+        }
         self.finished = true;
         self.finalize(usize::MAX, out);
     }
@@ -518,15 +658,23 @@ impl StreamEstimator {
     /// split into).
     fn on_stance(&mut self, s1: Stance, out: &mut Vec<StreamEvent>) {
         let (ka, kt) = self.known();
-        if self.psi_first_rad.is_none() {
+        if self.psi_first_rad.is_none() && self.walking.as_ref().is_none_or(|w| w.first_quat.is_none()) {
             let lead = self.setup.counts.max_stance_lead;
             let i = s1.mid.max(s1.end.saturating_sub(lead));
-            self.psi_first_rad = (i >= self.win.base).then(|| self.setup.heading_rad(&self.win, i));
+            if i >= self.win.base {
+                match &mut self.walking {
+                    Some(w) => w.first_quat = Some(self.win.quat_ls(i)),
+                    None => self.psi_first_rad = Some(self.setup.heading_rad(&self.win, i)),
+                }
+            }
         }
         let Some(s0) = self.last_stance else {
             self.last_stance = Some(s1);
             self.n_stances = 1;
             out.push(StreamEvent::MidStance { stance: s1, known_at_sample: ka, known_at_s: kt });
+            if self.walking.is_some() {
+                self.walking_stances(&[s1]);
+            }
             return;
         };
         // The stances from s0 to s1, with the recovered ones between.
@@ -541,12 +689,188 @@ impl StreamEstimator {
         for st in &self.pairs[1..] {
             out.push(StreamEvent::MidStance { stance: *st, known_at_sample: ka, known_at_s: kt });
         }
+        if self.walking.as_ref().is_some_and(|w| w.settled.is_none()) {
+            let pairs = std::mem::take(&mut self.pairs);
+            self.walking_stances(&pairs[1..]);
+            let w = self.walking.as_mut().expect("checked");
+            for j in 1..pairs.len() {
+                w.deferred.push_back((pairs[j - 1], pairs[j]));
+            }
+            self.pairs = pairs;
+            while self.walking.as_ref().is_some_and(|w| w.deferred.len() > MAX_DEFERRED) {
+                let k = self.n_strides;
+                self.n_strides += 1;
+                self.lost_strides += 1;
+                let (a, b) = self.walking.as_mut().expect("checked").deferred.pop_front().expect("non-empty");
+                let (x, y) = self.setup.span(&a, &b);
+                out.push(StreamEvent::Lost {
+                    stride: k,
+                    reason: format!("more than {MAX_DEFERRED} strides before the walking calibration settled"),
+                });
+                self.recent.push_back(Pending {
+                    stride: lost_stride(k, x, y),
+                    yaw_change_deg: 0.0,
+                    duration_s: f64::NAN,
+                    done: false,
+                    lost: true,
+                });
+            }
+            self.last_stance = Some(s1);
+            if self.walking_candidate() {
+                self.settle(true, out);
+            }
+            return;
+        }
+        if self.walking.is_some() {
+            let pairs = std::mem::take(&mut self.pairs);
+            self.walking_stances(&pairs[1..]);
+            self.pairs = pairs;
+        }
         for j in 1..self.pairs.len() {
             let (a, b) = (self.pairs[j - 1], self.pairs[j]);
             self.stride(a, b, out);
         }
         self.last_stance = Some(s1);
         self.finalize(self.n_strides, out);
+    }
+
+    /// The walking calibration's inputs from stances that just closed (in order): the tilt from the first
+    /// one of ≥ 1 s (when not given), the swing samples before each.
+    fn walking_stances(&mut self, stances: &[Stance]) {
+        let Some(w) = &mut self.walking else { return };
+        let need = (self.cfg.rate_hz * crate::orientation::LEVEL_STILL_S).round() as usize;
+        let thr = self.cfg.params.stance.gyr_norm_max_dps;
+        for st in stances {
+            accumulate_swing(w, &self.win, self.win.base, st.start, thr);
+            w.swing_from = w.swing_from.max(st.end + 1);
+            if w.up_s.is_none() && st.len() >= need && st.start >= self.win.base {
+                let acc = &self.win.acc[st.start - self.win.base..=st.end - self.win.base];
+                match crate::calibration::gravity_direction(acc) {
+                    Ok((u, _)) => {
+                        w.up_s = Some(u);
+                        w.tilt = format!(
+                            "the still period {:.2}–{:.2} s",
+                            self.win.time_s(st.start),
+                            self.win.time_s(st.end)
+                        );
+                    }
+                    Err(e) => w.why_not = e.to_string(),
+                }
+            }
+        }
+    }
+
+    /// A new candidate walking calibration after a stance; whether the settling criterion now holds.
+    fn walking_candidate(&mut self) -> bool {
+        let Some(w) = &mut self.walking else { return false };
+        let Some(up) = w.up_s else {
+            w.why_not = "no still period of ≥ 1 s yet for the tilt (stand still for a second at the start)".into();
+            return false;
+        };
+        let c = match crate::calibration::walking_from_sums(&up, &w.sum_wwt, w.n_swing) {
+            Ok(c) => c,
+            Err(e) => {
+                w.why_not = e.to_string();
+                return false;
+            }
+        };
+        let x: Vector3<f64> = c.r_fs.matrix().row(0).transpose();
+        w.candidates.push_back(x);
+        while w.candidates.len() > w.settle.window_strides + 1 {
+            w.candidates.pop_front();
+        }
+        let strides = self.n_strides + w.deferred.len();
+        strides >= w.settle.min_strides
+            && w.candidates.len() == w.settle.window_strides + 1
+            && candidate_spread_deg(&w.candidates) <= w.settle.max_change_deg
+    }
+
+    /// Freeze the walking calibration (the criterion held, or the stream ended: `criterion_met` false),
+    /// fix its forward sign on the strides so far, and compute the strides held back.
+    fn settle(&mut self, criterion_met: bool, out: &mut Vec<StreamEvent>) {
+        let Some(w) = &mut self.walking else { return };
+        let cand = w.up_s.as_ref().and_then(|u| crate::calibration::walking_from_sums(u, &w.sum_wwt, w.n_swing).ok());
+        let deferred: Vec<(Stance, Stance)> = w.deferred.drain(..).collect();
+        let Some(cal0) = cand else {
+            let why = format!("the walking calibration never settled: {}", w.why_not);
+            for (s0, s1) in deferred {
+                let k = self.n_strides;
+                self.n_strides += 1;
+                self.lost_strides += 1;
+                out.push(StreamEvent::Lost { stride: k, reason: why.clone() });
+                let (a, b) = self.setup.span(&s0, &s1);
+                self.recent.push_back(Pending {
+                    stride: lost_stride(k, a, b),
+                    yaw_change_deg: 0.0,
+                    duration_s: f64::NAN,
+                    done: false,
+                    lost: true,
+                });
+            }
+            return;
+        };
+        let spread_deg = if criterion_met { candidate_spread_deg(&w.candidates) } else { f64::NAN };
+        let (tilt, n_swing, first_quat) = (w.tilt.clone(), w.n_swing, w.first_quat);
+        // The forward sign as `estimate::resolve_forward` fixes it: median stride end x in F ≥ 0.
+        let mut xs = Vec::with_capacity(deferred.len());
+        {
+            let mut p = self.cfg.params.clone();
+            p.method = crate::params::Method::Trajectory;
+            let setup = StrideSetup::new(self.cfg.rate_hz, &cal0, self.cfg.side, &p);
+            let psi = first_quat.map_or(0.0, |q| {
+                let x_l = q * setup.foot_x_in_s;
+                x_l.y.atan2(x_l.x)
+            });
+            for (k, (s0, s1)) in deferred.iter().enumerate() {
+                let (a, b) = setup.span(s0, s1);
+                if a.min(s0.start) < self.win.base || b >= self.win.n {
+                    continue;
+                }
+                let in_stance = |i: usize| s0.contains(i) || s1.contains(i);
+                self.tr.clear();
+                let st = estimate::compute_stride(
+                    &self.win,
+                    &self.gaps,
+                    &setup,
+                    &p,
+                    StridePair { k, s0, s1, psi_first_rad: psi },
+                    &in_stance,
+                    &mut self.tr,
+                    &mut self.hann,
+                );
+                xs.push(st.end_pos_f_m.x);
+            }
+        }
+        xs.sort_by(f64::total_cmp);
+        let flip = xs.get(xs.len() / 2).is_some_and(|&x| x < 0.0);
+        let cal = if flip { cal0.turned_half() } else { cal0 };
+        self.setup = StrideSetup::new(self.cfg.rate_hz, &cal, self.cfg.side, &self.cfg.params);
+        self.pdp_opts = self.setup.pdp_options(&self.cfg.params);
+        self.psi_first_rad = first_quat.map(|q| {
+            let x_l = q * self.setup.foot_x_in_s;
+            x_l.y.atan2(x_l.x)
+        });
+        self.cfg.sensor_to_foot = cal.clone();
+        let (ka, kt) = if self.win.n > 0 { self.known() } else { (0, 0.0) };
+        let settled = SettledCalibration {
+            sensor_to_foot: cal,
+            strides: self.n_strides + deferred.len(),
+            swing_samples: n_swing,
+            spread_deg,
+            criterion_met,
+            tilt,
+            forward_flipped: flip,
+            known_at_sample: ka,
+            known_at_s: kt,
+        };
+        if let Some(w) = &mut self.walking {
+            w.settled = Some(settled.clone());
+        }
+        out.push(StreamEvent::CalibrationSettled(Box::new(settled)));
+        for (s0, s1) in deferred {
+            self.stride(s0, s1, out);
+        }
+        self.finalize(if self.finished { usize::MAX } else { self.n_strides }, out);
     }
 
     fn add_pair(&mut self, s0: &Stance, s1: &Stance, sign: i64) {
@@ -758,6 +1082,26 @@ impl StreamEstimator {
         let base = self.win.base;
         self.gaps.retain(|g| g.before_index + 1 >= base);
     }
+}
+
+/// Add the swing samples `w.swing_from..to` (outside every stance, ‖ω‖ above `thr_dps`) still in the
+/// window to the walking calibration's sums, in sample order (the batch's order).
+fn accumulate_swing(w: &mut Walking, win: &Window, base: usize, to: usize, thr_dps: f64) {
+    let from = w.swing_from.max(base);
+    for i in from..to.min(win.n) {
+        if win.gyr_dps[i - base] > thr_dps {
+            let g = win.gyr[i - base];
+            w.sum_wwt += g * g.transpose();
+            w.n_swing += 1;
+        }
+    }
+    w.swing_from = w.swing_from.max(to);
+}
+
+/// The largest angle between the newest axis and each earlier one, degrees.
+fn candidate_spread_deg(c: &VecDeque<Vector3<f64>>) -> f64 {
+    let Some(last) = c.back() else { return f64::NAN };
+    c.iter().take(c.len() - 1).map(|x| x.dot(last).clamp(-1.0, 1.0).acos().to_degrees()).fold(0.0, f64::max)
 }
 
 fn lost_stride(k: usize, a: usize, b: usize) -> Stride {

@@ -202,11 +202,21 @@ pub struct PdpParams {
     pub lever_arm_correction: bool,
     /// The corrected PDP's foot point in the foot frame F, m; absent = [`DEFAULT_PDP_FOOT_POINT_M`].
     pub foot_point_m: Option<[f64; 3]>,
+    /// Heading-change correction: the PDP's direction (that of the followed point's path) turned into the
+    /// heel's walking direction with the foot's heading change between the two mid-stances
+    /// (`estimate::pdp_corrected::HeadingChange`, docs/accuracy.md).
+    pub heading_change_correction: bool,
 }
 
 impl Default for PdpParams {
     fn default() -> Self {
-        PdpParams { hanning_span_s: 0.5, search_start_fraction: 0.0, lever_arm_correction: false, foot_point_m: None }
+        PdpParams {
+            hanning_span_s: 0.5,
+            search_start_fraction: 0.0,
+            lever_arm_correction: false,
+            foot_point_m: None,
+            heading_change_correction: false,
+        }
     }
 }
 
@@ -729,6 +739,8 @@ pub const PARAMS: &[ParamSpec] = &[
         "Carry the sensor's specific force to foot_point_m with the gyroscope, f_P = f_S − α×r − ω×(ω×r), before the peak search: removes the overshoot that grows with |FPA| (docs/accuracy.md). The sensor position is trajectory.sensor_position_in_foot_m, else the manifest's, else the static mocap trial's, else the default [0.11, 0, 0.07] m with a warning (false = the thesis)."),
     list!(pdp.foot_point_m, "m", Range::ge(-1.0).le(1.0), "[0.19, 0.0, 0.0]", "corrected PDP foot point", "",
         "The foot point [x, y, z] the corrected PDP follows, foot frame F (heel origin, x forward, y left, z up). Absent = [0.19, 0, 0], the metatarsal heads of a 0.265 m foot (the pivot of push-off: it starts the swing at rest)."),
+    flag!(pdp.heading_change_correction, "PDP heading-change correction", "",
+        "Turn the PDP's direction (that of the followed point's path: foot_point_m with the corrected PDP, else the sensor) into the heel's walking direction: when the foot's heading changes by Δψ from one mid-stance to the next, that point moves sideways by R(ψ₁)·p − R(ψ₀)·p more than the heel (≈ p_x·Δψ/L of direction); subtracted with the stride length L of the trajectory. Causal (known at the next mid-stance midpoint); false = the thesis."),
     // [trajectory]
     num!(trajectory.gravity_mps2, "m/s²", Range::gt(9.0).lt(10.5), 0.001, "gravity", "§6.3.1",
         "Gravity removed from the specific force in the foot-flat frame."),
@@ -810,7 +822,8 @@ pub const PARAMS: &[ParamSpec] = &[
 /// - `tan2021`: the published SageMotion settings (Tan et al. 2021): Hanning window 0.29 s, peak search
 ///   from 56 % of the stride, step-to-step smoothing α = 0.8.
 /// - `fpalab`: the most accurate combination measured here (docs/accuracy.md): the lever-arm corrected
-///   trajectory and the corrected PDP (acceleration carried to the metatarsal heads).
+///   trajectory and the corrected PDP (acceleration carried to the metatarsal heads, and the heading-change
+///   correction from that point's path to the heel's).
 pub const PRESETS: [&str; 3] = ["heijs2023", "tan2021", "fpalab"];
 
 /// The named parameter set `name` (see [`PRESETS`]); `None` for an unknown name. The front ends call
@@ -827,6 +840,7 @@ pub fn preset(name: &str) -> Option<Params> {
         "fpalab" => {
             p.trajectory.lever_arm_correction = true;
             p.pdp.lever_arm_correction = true;
+            p.pdp.heading_change_correction = true;
         }
         _ => return None,
     }
@@ -1104,7 +1118,7 @@ mod tests {
         let t = preset("tan2021").unwrap();
         assert_eq!((t.pdp.hanning_span_s, t.pdp.search_start_fraction, t.step_smoothing_alpha), (0.29, 0.56, 0.8));
         let f = preset("fpalab").unwrap();
-        assert!(f.pdp.lever_arm_correction && f.trajectory.lever_arm_correction);
+        assert!(f.pdp.lever_arm_correction && f.trajectory.lever_arm_correction && f.pdp.heading_change_correction);
         for name in PRESETS {
             let p = preset(name).unwrap();
             p.validate().unwrap();

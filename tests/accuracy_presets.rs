@@ -48,12 +48,18 @@ fn cfg(errors: SimErrors) -> SimConfig {
 }
 
 /// The named sets, then two method options measured beside them.
-const SETS: [&str; 5] = ["heijs2023", "tan2021", "fpalab", "heijs2023 + stance-mean", "fpalab + stance-mean"];
+const SETS: [&str; 6] =
+    ["heijs2023", "tan2021", "fpalab", "heijs2023 + stance-mean", "fpalab + stance-mean", "fpalab + no-heading-change"];
 
 fn params_for(name: &str, cfg: &SimConfig, s: &SessionSim) -> Params {
-    let mut p = params::preset(name.split(" + ").next().unwrap()).unwrap();
-    if name.ends_with("stance-mean") {
-        p.heading_reference = fpalab::params::HeadingReference::StanceMean;
+    let mut parts = name.split(" + ");
+    let mut p = params::preset(parts.next().unwrap()).unwrap();
+    for option in parts {
+        match option {
+            "stance-mean" => p.heading_reference = fpalab::params::HeadingReference::StanceMean,
+            "no-heading-change" => p.pdp.heading_change_correction = false,
+            o => panic!("unknown option {o}"),
+        }
     }
     p.calibration = fpalab::params::CalibrationMode::Optical;
     // What a session supplies: the manifest's sensor position (tape-measured, with its error).
@@ -131,15 +137,20 @@ fn print(title: &str, cells: &[[Cell; 3]]) {
 fn errors_off_presets_against_truth() {
     let (cells, turns) = run(&cfg(SimErrors::none()));
     print("errors off, optical calibration, straight walkway strides", &cells);
-    eprintln!("turns (errors off): {turns:?}");
+    check_turns("errors off, thesis protocol", &turns);
     let f = &cells[2];
-    for (c, cond) in f.iter().zip(["natural", "toe-in", "toe-out"]) {
+    // Measured 2026-12-19 (docs/accuracy.md §3), natural / toe-in / toe-out: fpalab PDP mean +0.04 / −0.15 /
+    // +0.13°, MAE 0.12 / 0.21 / 0.28°; trajectory MAE 0.00°. Bounds: those + 0.1° (the rule), all
+    // inside the targets (|mean| ≤ 0.5°, PDP MAE ≤ 1.0°, trajectory MAE ≤ 0.2°).
+    let pdp_mean_bound: [f64; 3] = [0.14, 0.25, 0.23];
+    let pdp_mae_bound: [f64; 3] = [0.22, 0.31, 0.38];
+    for (ci, (c, cond)) in f.iter().zip(["natural", "toe-in", "toe-out"]).enumerate() {
         assert!(c.pdp.len() >= 30 && c.traj.len() >= 30, "{cond}: too few strides");
-        // Measured 2026-12-18: |mean| ≤ 0.09°, MAE ≤ 0.42° (docs/accuracy.md); the targets.
-        assert!(mean(&c.pdp).abs() <= 0.5, "{cond}: corrected PDP mean {}", mean(&c.pdp));
-        assert!(mae(&c.pdp) <= 1.0, "{cond}: corrected PDP MAE {}", mae(&c.pdp));
-        // Lever-arm corrected trajectory: ≤ 0.002° seen (docs/simulator.md).
-        assert!(mae(&c.traj) <= 0.2, "{cond}: trajectory MAE {}", mae(&c.traj));
+        assert!(mean(&c.pdp).abs() <= pdp_mean_bound[ci].min(0.5), "{cond}: corrected PDP mean {}", mean(&c.pdp));
+        assert!(mae(&c.pdp) <= pdp_mae_bound[ci].min(1.0), "{cond}: corrected PDP MAE {}", mae(&c.pdp));
+        assert!(mae(&c.traj) <= 0.1, "{cond}: trajectory MAE {}", mae(&c.traj));
+        // The heading-change correction is adopted only while it is no worse than without it (+0.1°).
+        assert!(mae(&c.pdp) <= mae(&cells[5][ci].pdp) + 0.1, "{cond}: heading-change correction worse");
     }
     // The thesis PDP overshoots toe-out walking by ≈ 4° here; if it did not, the comparison is void.
     assert!(mean(&cells[0][2].pdp) > 2.0, "thesis PDP toe-out mean {}", mean(&cells[0][2].pdp));
@@ -151,9 +162,16 @@ fn errors_off_presets_against_truth() {
 fn realistic_errors_presets_against_truth() {
     let (cells, turns) = run(&cfg(SimErrors::realistic()));
     print("realistic errors, optical calibration, straight walkway strides", &cells);
-    eprintln!("turns (realistic): {turns:?}");
+    check_turns("realistic errors, thesis protocol", &turns);
+    // Measured 2026-12-19 (docs/accuracy.md §3), natural / toe-in / toe-out MAE: fpalab PDP 1.24 / 1.15 /
+    // 1.24°, trajectory 1.22 / 1.12 / 1.30°. Bounds: those + 0.1°.
+    let pdp_bound = [1.34, 1.25, 1.34];
+    let traj_bound = [1.32, 1.22, 1.40];
     for (ci, (h, f)) in cells[0].iter().zip(&cells[2]).enumerate() {
         assert!(f.pdp.len() >= 20, "condition {ci}: too few strides");
+        assert!(mae(&f.pdp) <= pdp_bound[ci], "condition {ci}: corrected PDP MAE {}", mae(&f.pdp));
+        assert!(mae(&f.traj) <= traj_bound[ci], "condition {ci}: trajectory MAE {}", mae(&f.traj));
+        assert!(mae(&f.pdp) <= mae(&cells[5][ci].pdp) + 0.1, "condition {ci}: heading-change correction worse");
         assert!(
             mae(&f.pdp) <= mae(&f.traj) + 0.5,
             "condition {ci}: PDP {} vs trajectory {}",
@@ -172,6 +190,17 @@ fn realistic_errors_presets_against_truth() {
     }
 }
 
+/// The bounds for the IMU-only turn flags against the simulator's truth: recall ≥ 95 %,
+/// precision ≥ 90 % (measured 2026-12-19 on the thesis protocol: TP 292, FP 19, FN 0 with and without
+/// the sensor errors — 100 % / 93.9 %).
+fn check_turns(what: &str, t: &Turns) {
+    let recall = t.tp as f64 / (t.tp + t.fn_) as f64;
+    let precision = t.tp as f64 / (t.tp + t.fp) as f64;
+    eprintln!("turns ({what}): {t:?}, recall {recall:.3}, precision {precision:.3}");
+    assert!(t.tp >= 100, "{what}: too few turning strides ({t:?})");
+    assert!(recall >= 0.95 && precision >= 0.90, "{what}: recall {recall:.3}, precision {precision:.3}");
+}
+
 /// The corrected PDP's post-pass with no transport and the thesis search window gives back the
 /// thesis PDP exactly (same sample, same angle), so the corrected variant changes only what it says.
 #[test]
@@ -187,6 +216,7 @@ fn pdp_post_pass_without_correction_is_the_thesis_pdp() {
         search: estimate::pdp_corrected::PdpSearch::SecondHalfOfSwing,
         lever_s_m: None,
         gravity_mps2: p.trajectory.gravity_mps2,
+        heading_change: None,
     };
     estimate::pdp_corrected::apply(
         &sig,
@@ -285,4 +315,54 @@ fn turn_detector_against_mocap_exclusion() {
     eprintln!("turns vs mocap exclusion: {t:?}, recall {recall:.3}, precision {precision:.3}");
     assert!(t.tp >= 100, "too few turning strides ({t:?})");
     assert!(recall >= 0.95 && precision >= 0.90, "recall {recall:.3}, precision {precision:.3}");
+}
+
+/// The named sets on the bundled sample cohort (`fpalab validate sample_sessions`, optical calibration,
+/// straight strides against the optical FPA; MAE per condition as `validate`'s summary computes it: the
+/// mean over trials of each trial's MAE). Measured 2026-12-19 (docs/accuracy.md §3), fpalab PDP natural /
+/// toe-in / toe-out / walking: 0.57 / 0.47 / 0.31 / 0.45°; bounds those + 0.1°, and `fpalab` no worse than
+/// `heijs2023` in any row, either method (+0.01° for the trajectory's ties).
+#[test]
+fn presets_on_sample_cohort() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions");
+    let cohort = fpalab::io::manifest::load_cohort(&dir).unwrap();
+    let names = ["heijs2023", "fpalab + no-heading-change", "fpalab"];
+    let mut rows = Vec::new();
+    for name in names {
+        let mut parts = name.split(" + ");
+        let mut p = params::preset(parts.next().unwrap()).unwrap();
+        if parts.next().is_some() {
+            p.pdp.heading_change_correction = false;
+        }
+        let v = fpalab::validate::validate_cohort(&cohort, &[fpalab::params::CalibrationMode::Optical], &p, &|| {})
+            .unwrap();
+        for r in &v.summary {
+            println!(
+                "| {name} | {} | {} | {} | {:.2}° ({:+.2}°) |",
+                r.method, r.condition, r.n_steps, r.mae_deg, r.mean_diff_deg
+            );
+        }
+        rows.push(v.summary);
+    }
+    let bound = [("natural", 0.67), ("toe-in", 0.57), ("toe-out", 0.41), ("walking", 0.55)];
+    let mut checked = 0;
+    for f in &rows[2] {
+        let h = rows[0].iter().find(|h| h.method == f.method && h.condition == f.condition).unwrap();
+        let slack = if f.method == "pdp" { 0.0 } else { 0.01 };
+        assert!(
+            f.mae_deg <= h.mae_deg + slack,
+            "{} {}: fpalab {} vs heijs2023 {}",
+            f.method,
+            f.condition,
+            f.mae_deg,
+            h.mae_deg
+        );
+        if f.method == "pdp" {
+            if let Some((_, b)) = bound.iter().find(|(c, _)| *c == f.condition) {
+                assert!(f.mae_deg <= *b, "pdp {}: MAE {} above {b}", f.condition, f.mae_deg);
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, bound.len());
 }

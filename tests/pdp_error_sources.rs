@@ -74,6 +74,7 @@ fn measure(cfg: &SimConfig, variants: &[Variant]) -> Vec<Rows> {
                         p.map(|p| r_sf * (l - p))
                     },
                     gravity_mps2: params.trajectory.gravity_mps2,
+                    heading_change: None,
                 };
                 pc::apply(&sig, &e.stance.clone(), &mut e.strides, &mut e.traces, sgn, &opts);
                 for st in t.plan.strides.iter().filter(|st| !st.turning) {

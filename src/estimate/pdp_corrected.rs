@@ -14,13 +14,16 @@
 //! **What.** The specific force is transported from the sensor to a point P of the foot before the
 //! rotation into the foot-flat frame F: `f_P = f_S − α × r_PS − ω × (ω × r_PS)` (sensor frame S; ω the
 //! gyroscope, α its central difference, `r_PS` the vector from P to the sensor in S, from the sensor
-//! position in the foot frame and the sensor-to-foot rotation). P is the heel (the origin of the foot
-//! frame, the point whose footfalls define the walking vector). The rest is the thesis method: Hanning
-//! smoothing, strongest deceleration along x in the search window, `FPA = atan(a_y / a_x)`.
+//! position in the foot frame and the sensor-to-foot rotation). P is `pdp.foot_point_m`, by default the
+//! metatarsal heads (the pivot of push-off, which starts the swing at rest). The rest is the thesis
+//! method: Hanning smoothing, strongest deceleration along x in the search window, `FPA = atan(a_y / a_x)`.
+//! With `pdp.heading_change_correction` the direction of P's path is then turned into the heel's walking
+//! direction ([`HeadingChange`]).
 //!
 //! **Causal.** Everything used lies between the stride's first mid-stance and the first sample of the
 //! next mid-stance plus half a Hanning window (α uses one sample either side): the FPA is known when
-//! the foot has landed, before the next mid-stance ends.
+//! the foot has landed, before the next mid-stance ends. The heading-change correction uses the heading
+//! at the next mid-stance midpoint and the stride length, known at the stride's end.
 
 use super::{Stride, Traces};
 use crate::signal::inertial::SampleSource;
@@ -50,6 +53,57 @@ pub struct PdpOptions {
     pub lever_s_m: Option<Vector3<f64>>,
     /// Gravity removed in F, m/s².
     pub gravity_mps2: f64,
+    /// The heading-change correction (`pdp.heading_change_correction`); `None` = off.
+    pub heading_change: Option<HeadingChange>,
+}
+
+/// What the heading-change correction needs: the foot's x axis in S (for the foot heading at the two
+/// mid-stances) and the horizontal position of the point whose deceleration the PDP follows.
+///
+/// **Why.** The PDP reads the direction of the point P's deceleration in late swing, which is the
+/// direction of P's own path from its rest at this mid-stance to its rest at the next. The FPA's walking
+/// vector is the heel's (heel → heel). When the foot's heading changes by Δψ from one mid-stance to the
+/// next, P (a distance `p_x` ahead of the heel) travels `R(ψ₁)·p − R(ψ₀)·p` more than the heel, sideways:
+/// its path turns from the heel's by ≈ `p_x·Δψ / L` (L the stride length). The correction subtracts that
+/// displacement: `w = L·d − (R(ψ₁ − ψ_F)·p − R(ψ₀ − ψ_F)·p)` in F (d the PDP's unit direction of travel,
+/// ψ_F the heading of F), `FPA = atan2(±w_y, w_x)`. No free coefficient: p is the foot point (or the
+/// sensor position for the uncorrected PDP), Δψ the orientation's, L the trajectory's.
+///
+/// **Causal.** ψ₁ is the heading at the next mid-stance midpoint and L the stride's trajectory length,
+/// both known at the stride's end, before the PDP itself (which waits half a Hanning window longer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadingChange {
+    /// The foot's x axis in the sensor frame S.
+    pub foot_x_in_s: Vector3<f64>,
+    /// The point P in the foot frame F, horizontal part (x forward, y left), m.
+    pub point_f_m: [f64; 2],
+}
+
+impl HeadingChange {
+    /// The FPA (degrees, toe-out positive with `sgn`) of the walking vector of the heel from the PDP's
+    /// FPA `fpa_pdp_deg` of point P: F has heading `psi_f_rad`, the foot has headings `psi0_rad` and
+    /// `psi1_rad` at the stride's two mid-stance midpoints, and the stride is `length_m` long.
+    pub fn heel_fpa_deg(
+        &self,
+        fpa_pdp_deg: f64,
+        sgn: f64,
+        psi_f_rad: f64,
+        psi0_rad: f64,
+        psi1_rad: f64,
+        length_m: f64,
+    ) -> f64 {
+        let theta = sgn * fpa_pdp_deg.to_radians();
+        let rot = |a: f64| {
+            let (s, c) = a.sin_cos();
+            let [x, y] = self.point_f_m;
+            (c * x - s * y, s * x + c * y)
+        };
+        let (x1, y1) = rot(psi1_rad - psi_f_rad);
+        let (x0, y0) = rot(psi0_rad - psi_f_rad);
+        let wx = length_m * theta.cos() - (x1 - x0);
+        let wy = length_m * theta.sin() - (y1 - y0);
+        sgn * wy.atan2(wx).to_degrees()
+    }
 }
 
 /// The PDP of one stride.
@@ -208,10 +262,21 @@ pub fn apply_to_stride<S: SampleSource + ?Sized>(
     scratch: &mut PdpScratch,
 ) {
     let span = StrideSpan { a: s.start, b: s.end, swing_lo: s0_end.max(s.start) + 1, swing_hi: s1_start.min(s.end) };
-    let r = pdp_of_stride(sig, in_stance, span, s.heading_l_deg.to_radians(), sgn, opts, scratch);
+    let psi_f = s.heading_l_deg.to_radians();
+    let r = pdp_of_stride(sig, in_stance, span, psi_f, sgn, opts, scratch);
     s.pdp_sample = r.map(|r| r.sample);
     s.pdp_acc_f_mps2 = r.map(|r| r.acc_f_mps2);
     s.fpa_pdp_deg = r.map(|r| r.fpa_deg);
+    if let (Some(h), Some(f)) = (&opts.heading_change, s.fpa_pdp_deg) {
+        // Below 0.1 m the trajectory has no walking vector either (`no-displacement`).
+        if s.stride_length_m >= 0.1 {
+            let heading = |i: usize| {
+                let x = sig.quat_ls(i) * h.foot_x_in_s;
+                x.y.atan2(x.x)
+            };
+            s.fpa_pdp_deg = Some(h.heel_fpa_deg(f, sgn, psi_f, heading(s.start), heading(s.end), s.stride_length_m));
+        }
+    }
     let has_flag = s.flags.contains(&super::StrideFlag::NoPdp);
     if r.is_none() && !has_flag {
         s.flags.push(super::StrideFlag::NoPdp);

@@ -167,10 +167,15 @@ impl StrideSetup {
 
     /// The corrected-PDP options, `None` when the parameters ask for the thesis PDP.
     pub fn pdp_options(&self, params: &crate::params::Params) -> Option<super::pdp_corrected::PdpOptions> {
-        if !(params.method.pdp() && (params.pdp.lever_arm_correction || params.pdp.search_start_fraction > 0.0)) {
+        let pp = &params.pdp;
+        if !(params.method.pdp()
+            && (pp.lever_arm_correction || pp.search_start_fraction > 0.0 || pp.heading_change_correction))
+        {
             return None;
         }
-        let p = params.pdp.foot_point_m.unwrap_or(crate::params::DEFAULT_PDP_FOOT_POINT_M);
+        let p = pp.foot_point_m.unwrap_or(crate::params::DEFAULT_PDP_FOOT_POINT_M);
+        // The point the PDP follows: the foot point when the acceleration is carried there, else the sensor.
+        let point = if pp.lever_arm_correction { [p[0], p[1]] } else { [self.sensor_f_m.x, self.sensor_f_m.y] };
         Some(super::pdp_corrected::PdpOptions {
             hanning_len: self.counts.hanning_len,
             search: if params.pdp.search_start_fraction > 0.0 {
@@ -183,6 +188,9 @@ impl StrideSetup {
                 .lever_arm_correction
                 .then(|| self.r_sf * (self.sensor_f_m - Vector3::new(p[0], p[1], p[2]))),
             gravity_mps2: self.g_mps2,
+            heading_change: pp
+                .heading_change_correction
+                .then_some(super::pdp_corrected::HeadingChange { foot_x_in_s: self.foot_x_in_s, point_f_m: point }),
         })
     }
 }

@@ -152,6 +152,7 @@ fn errors_off_presets_against_truth() {
         // The heading-change correction is adopted only while it is no worse than without it (+0.1°).
         assert!(mae(&c.pdp) <= mae(&cells[5][ci].pdp) + 0.1, "{cond}: heading-change correction worse");
     }
+    check_readme(&cells, 0..3);
     // The thesis PDP overshoots toe-out walking by ≈ 4° here; if it did not, the comparison is void.
     assert!(mean(&cells[0][2].pdp) > 2.0, "thesis PDP toe-out mean {}", mean(&cells[0][2].pdp));
 }
@@ -163,6 +164,7 @@ fn realistic_errors_presets_against_truth() {
     let (cells, turns) = run(&cfg(SimErrors::realistic()));
     print("realistic errors, optical calibration, straight walkway strides", &cells);
     check_turns("realistic errors, thesis protocol", &turns);
+    check_readme(&cells, 3..6);
     // Measured 2026-12-19 (docs/accuracy.md §3), natural / toe-in / toe-out MAE: fpalab PDP 1.24 / 1.15 /
     // 1.24°, trajectory 1.22 / 1.12 / 1.30°. Bounds: those + 0.1°.
     let pdp_bound = [1.34, 1.25, 1.34];
@@ -187,6 +189,39 @@ fn realistic_errors_presets_against_truth() {
             mae(&f.traj),
             mae(&h.traj)
         );
+    }
+}
+
+/// The MAE cells (°) of the README accuracy table's row for `set` and `method` ("PDP" or "trajectory"):
+/// errors off natural / toe-in / toe-out, realistic natural / toe-in / toe-out, gaitmap left / right.
+fn readme_row(set: &str, method: &str) -> Vec<f64> {
+    let readme = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let line = readme
+        .lines()
+        .find(|l| l.starts_with(&format!("| {set} | {method}")))
+        .unwrap_or_else(|| panic!("README has no accuracy row `{set} | {method}`"));
+    line.split('|')
+        .skip(3)
+        .filter(|c| !c.trim().is_empty())
+        .map(|c| c.split_whitespace().next().unwrap().parse::<f64>().unwrap())
+        .collect()
+}
+
+/// The README accuracy table holds what the test measured (it rounds to 0.01°): columns `cols` of the rows
+/// of heijs2023, tan2021 and fpalab.
+fn check_readme(cells: &[[Cell; 3]], cols: std::ops::Range<usize>) {
+    for (pi, set) in ["heijs2023", "tan2021", "fpalab"].iter().enumerate() {
+        for (m, get) in [("PDP", (|c: &Cell| &c.pdp) as fn(&Cell) -> &Vec<f64>), ("trajectory", |c: &Cell| &c.traj)] {
+            let row = readme_row(set, m);
+            for (ci, col) in cols.clone().enumerate() {
+                let got = mae(get(&cells[pi][ci]));
+                assert!(
+                    (row[col] - got).abs() <= 0.005 + 1e-9,
+                    "README {set} {m} column {col}: {} but measured {got:.3}",
+                    row[col]
+                );
+            }
+        }
     }
 }
 

@@ -67,10 +67,29 @@ fn presets_on_gaitmap() {
         (Preset::GaitmapRight, 0.0, [0.10, -0.045, 0.04], 0.91, 1.54),
         (Preset::GaitmapRight, 60.0, [0.10, -0.045, 0.04], 0.92, 1.61),
     ];
+    let readme = std::fs::read_to_string(data("../../README.md")).unwrap();
     for (foot, hz, lateral, traj_bound, pdp_bound) in bounds {
-        let (_, thesis_pdp, _) = run(foot, "heijs2023", hz, None, false);
-        run(foot, "tan2021", hz, None, false);
-        let (t, p, n) = run(foot, "fpalab", hz, None, false);
+        let mut measured = Vec::new();
+        for set in ["heijs2023", "tan2021", "fpalab"] {
+            let (t, p, n) = run(foot, set, hz, None, false);
+            measured.push((set, t, p, n));
+        }
+        let (_, _, thesis_pdp, _) = measured[0];
+        let (_, t, p, n) = measured[2];
+        if hz == 0.0 {
+            // The README accuracy table's gaitmap columns (rounded to 0.01°) are what is measured here.
+            let col = if foot == Preset::GaitmapLeft { 6 } else { 7 };
+            for (set, t, p, _) in &measured {
+                for (method, got) in [("PDP", p), ("trajectory", t)] {
+                    let line = readme.lines().find(|l| l.starts_with(&format!("| {set} | {method}"))).unwrap();
+                    let cell: f64 = line.split('|').nth(col + 3).unwrap().trim().parse().unwrap();
+                    assert!(
+                        (cell - got).abs() <= 0.005 + 1e-9,
+                        "README {set} {method} {foot:?}: {cell} but measured {got:.3}"
+                    );
+                }
+            }
+        }
         let (_, p_no_hc, _) = run(foot, "fpalab", hz, None, true);
         assert!(n >= 20);
         assert!(t <= traj_bound && p <= pdp_bound, "{foot:?} {hz} Hz: fpalab trajectory {t:.2}°, PDP {p:.2}°");

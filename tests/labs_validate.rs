@@ -201,3 +201,61 @@ fn strict_refuses_mocap_files_cut_short_in_validate_and_analyze() {
     assert!(!o.status.success() && stderr.contains(&static_name) && stderr.contains("strict"), "{stderr}");
     assert!(!csv_s.exists());
 }
+
+/// Issue 11 item 2 in `validate`: a session whose fixture yaw is off by 180° (the sensor's +x taken as
+/// pointing to the heel) gets the plausibility warning that names the likely cause, prefixed by the
+/// calibration it concerns, in the validation's warnings, the CLI's stderr, every `#` header and stats.txt.
+/// The same session with its true yaw, and the walking calibration (which takes the forward sign from the
+/// strides) on the wrong one, raise no plausibility warning: the check is about the calibration, not the file.
+#[test]
+fn validate_warns_when_the_fixture_mount_points_backwards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let c = simulate_one(tmp.path(), 6);
+    let p = Params::default();
+    let plausibility = |v: &Validation| -> Vec<String> {
+        report::all_warnings(v).into_iter().filter(|w| w.contains("plausibility:")).collect()
+    };
+    let right = validate::validate_cohort(&c, &[CalibrationMode::Fixture], &p, &|| {}).unwrap();
+    assert_eq!(plausibility(&right), Vec::<String>::new(), "the simulated mount is the fixture's");
+
+    edit_manifest(&c, |t| {
+        t.lines()
+            .map(|l| {
+                if l.trim_start().starts_with("fixture_yaw_offset_deg") {
+                    "fixture_yaw_offset_deg = 180.0\n".to_string()
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect()
+    });
+    let c = load(tmp.path());
+    let v = validate::validate_cohort(&c, &[CalibrationMode::Fixture, CalibrationMode::Walking], &p, &|| {}).unwrap();
+    let w = plausibility(&v);
+    // The three walking trials of the short protocol each get it, for the fixture only.
+    let backwards: Vec<&String> =
+        w.iter().filter(|w| w.contains("fixture: plausibility") && w.contains("move backwards")).collect();
+    assert_eq!(backwards.len(), 3, "{w:#?}");
+    assert!(backwards.iter().all(|w| w.contains("Likely cause") && w.contains("--calibration walking")), "{w:#?}");
+    assert!(w.iter().all(|w| !w.contains("walking: plausibility")), "{w:#?}");
+
+    let out = tmp.path().join("v");
+    let o = run(&[
+        "validate",
+        tmp.path().to_str().unwrap(),
+        "--calibration",
+        "fixture",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.lines().any(|l| l.starts_with("warning:") && l.contains("move backwards")), "{stderr}");
+    for f in ["steps.csv", "summary.csv", "sync.csv", "drift.csv"] {
+        let text = std::fs::read_to_string(out.join(f)).unwrap();
+        let head = header(&text);
+        assert!(head.iter().any(|l| l.starts_with("# warning:") && l.contains("move backwards")), "{f}: {head:?}");
+    }
+    let stats = std::fs::read_to_string(out.join("stats.txt")).unwrap();
+    assert!(stats.contains("move backwards in the foot frame"), "{stats}");
+}

@@ -12,7 +12,8 @@
 //!   sensor's +x from horizontal, exceeds `max_forward_axis_deg` — the sensor is mounted with another axis
 //!   forward (e.g. +x up);
 //! - **median |FPA|** above `max_median_abs_fpa_deg` — not a walking FPA;
-//! - **disagreement**: more than `max_disagree_share` of the strides are flagged `pdp-traj-disagree`.
+//! - **disagreement**: more than `max_disagree_share` of the strides not flagged `turning` are flagged
+//!   `pdp-traj-disagree` (in a turn the two methods disagree with a right foot frame too).
 //!
 //! The checks use the strides with a walking vector of at least 0.1 m (as the trajectory FPA does) and
 //! need `min_strides` of them. Each warning starts with `plausibility:`.
@@ -111,14 +112,18 @@ pub fn check(e: &Estimate, params: &Params) -> Vec<String> {
             mode.as_str()
         ));
     }
-    let both = e.strides.iter().filter(|s| s.fpa_pdp_deg.is_some() && s.fpa_traj_deg.is_some()).count();
-    let disagree = e.strides.iter().filter(|s| s.flags.contains(&StrideFlag::PdpTrajDisagree)).count();
+    // Turning strides are left out: in a turn the foot's heading changes between the PDP sample and the
+    // next mid-stance, so the two methods disagree there with a right foot frame (the sample cohort's toe-out
+    // trials: every disagreeing stride with the true mount was a turn).
+    let straight = || e.strides.iter().filter(|s| !s.flags.contains(&StrideFlag::Turning));
+    let both = straight().filter(|s| s.fpa_pdp_deg.is_some() && s.fpa_traj_deg.is_some()).count();
+    let disagree = straight().filter(|s| s.flags.contains(&StrideFlag::PdpTrajDisagree)).count();
     if both >= q.min_strides.max(1) && disagree as f64 / both as f64 > q.max_disagree_share {
         out.push(format!(
-            "plausibility: {disagree} of {both} strides have PDP and trajectory FPAs more than {:.0}° apart \
-             (pdp-traj-disagree). Likely cause: the foot frame is wrong — the sensor's vertical axis (tilt taken \
+            "plausibility: {disagree} of {both} straight strides have PDP and trajectory FPAs more than {:.0}° \
+             apart (pdp-traj-disagree; turns left out). Likely cause: the foot frame is wrong — the sensor's vertical axis (tilt taken \
              from a period that was not still) or its forward axis (trajectory FPA near ±180°) — or the strides \
-             are turns. What to do: check the calibration ({}; try --calibration walking) and the still period it \
+             are turns the turn detector missed. What to do: check the calibration ({}; try --calibration walking) and the still period it \
              used.",
             q.max_pdp_traj_diff_deg,
             mode.as_str()

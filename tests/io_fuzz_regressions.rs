@@ -299,34 +299,101 @@ fn regression_c3d_parameter_dimensions_overflow() {
     assert!(err.contains("dims.c3d") && err.contains("USED"), "{err}");
 }
 
-/// Replays the cargo-fuzz corpora (`fuzz/corpus/<target>/`, not in git: made by `cargo fuzz run`) through every
-/// parser in a test build, where integer overflow panics (the fuzz builds run without debug assertions, so an
-/// overflow there wraps silently). `cargo test --no-default-features --test io_fuzz_regressions -- --ignored`.
-#[test]
-#[ignore = "needs fuzz/corpus from a cargo fuzz run"]
-fn replay_fuzz_corpora_with_overflow_checks() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus");
-    let mut n = 0usize;
+/// What the fuzz target named `target` (`fuzz/fuzz_targets/<target>.rs`) does with its input, in a test build
+/// (overflow checks on): the same parser, options picked by the same leading byte, the same follow-up call.
+fn as_fuzz_target(target: &str, data: &[u8]) {
+    match target {
+        "dot" => drop(io::dot::parse(Path::new("fuzz.csv"), data)),
+        "mtmanager" => drop(io::mtmanager::parse(Path::new("fuzz.txt"), data)),
+        "c3d" => drop(io::c3d::parse(Path::new("fuzz.c3d"), data)),
+        "manifest" => drop(io::manifest::parse_session(Path::new("/nonexistent/session.toml"), data, false)),
+        "review" => drop(fpalab::review::parse(Path::new("review.toml"), data)),
+        "dot_server" => {
+            let p = Path::new("fuzz.csv");
+            let _ = io::dot_server::sensors(p, data);
+            if let Ok(r) = io::dot_server::parse(p, data, None) {
+                let _ = fpalab::signal::inertial::from_recording(&r);
+            }
+        }
+        "generic" => {
+            let Some((&pick, rest)) = data.split_first() else { return };
+            let p = Path::new("fuzz.csv");
+            let (preset, _) = io::generic::Preset::ALL[pick as usize % io::generic::Preset::ALL.len()];
+            if let Ok(r) = io::generic::parse_imu_csv(p, rest, &preset.layout()) {
+                let _ = fpalab::signal::inertial::from_recording(&r);
+            }
+            let _ = io::generic::parse_marker_csv(p, rest, &io::generic::MarkerLayout::gaitmap());
+        }
+        "qtm" => {
+            let (opts, body) = match data.split_first() {
+                Some((&b, rest)) if b & 1 == 1 => (
+                    io::qtm::QtmOptions {
+                        marker_names: Some(vec!["A".into(), "B c".into()]),
+                        rate_hz: Some(100.0),
+                        strict: b & 2 == 2,
+                    },
+                    rest,
+                ),
+                Some((&b, rest)) => (io::qtm::QtmOptions { strict: b & 2 == 2, ..Default::default() }, rest),
+                None => (io::qtm::QtmOptions::default(), data),
+            };
+            let _ = io::qtm::parse(Path::new("fuzz.tsv"), body, &opts);
+        }
+        other => panic!("no fuzz target named {other}"),
+    }
+}
+
+/// Replays every file of `root/<target>/` through its fuzz target's code and through every parser; returns
+/// the number of files per target and the files that panicked.
+fn replay_corpora(root: &Path) -> (Vec<(String, usize)>, Vec<PathBuf>) {
+    let mut counts = Vec::new();
     let mut failed = Vec::new();
-    for target in std::fs::read_dir(&root).expect("fuzz/corpus") {
-        for f in std::fs::read_dir(target.unwrap().path()).unwrap() {
+    let mut dirs: Vec<_> = std::fs::read_dir(root).expect("corpus folder").map(|d| d.unwrap().path()).collect();
+    dirs.sort();
+    for dir in dirs {
+        let target = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let mut n = 0;
+        for f in std::fs::read_dir(&dir).unwrap() {
             let path = f.unwrap().path();
             let b = std::fs::read(&path).unwrap();
             let ok = std::panic::catch_unwind(|| {
+                as_fuzz_target(&target, &b);
                 all_parsers(&b);
-                // The qtm target drops its first byte (it picks the options).
-                if let Some((_, rest)) = b.split_first() {
-                    all_parsers(rest);
-                }
             });
             if ok.is_err() {
                 failed.push(path);
             }
             n += 1;
         }
+        counts.push((target, n));
     }
-    eprintln!("replayed {n} corpus files");
-    assert!(n > 0);
+    (counts, failed)
+}
+
+/// The minimised corpora of all eight fuzz targets (`tests/data/fuzz_corpus/<target>/`, made with
+/// `cargo fuzz cmin` after the runs `fuzz/README.md` lists) replayed in this test build, where integer
+/// overflow panics: the fuzz builds run without debug assertions, so an overflow there wraps silently.
+/// Runs in every `cargo test`.
+#[test]
+fn replay_committed_fuzz_corpora_with_overflow_checks() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fuzz_corpus");
+    let (counts, failed) = replay_corpora(&root);
+    eprintln!("replayed {counts:?}");
+    let names: Vec<&str> = counts.iter().map(|(t, _)| t.as_str()).collect();
+    assert_eq!(names, ["c3d", "dot", "dot_server", "generic", "manifest", "mtmanager", "qtm", "review"]);
+    assert!(counts.iter().all(|(_, n)| *n > 0), "an empty corpus: {counts:?}");
+    assert!(failed.is_empty(), "panicked on {failed:?}");
+}
+
+/// The same for a local, unminimised corpus (`fuzz/corpus/<target>/`, not in git: made by `cargo fuzz run`).
+/// `cargo test --no-default-features --test io_fuzz_regressions -- --ignored`.
+#[test]
+#[ignore = "needs fuzz/corpus from a local cargo fuzz run"]
+fn replay_local_fuzz_corpora_with_overflow_checks() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus");
+    let (counts, failed) = replay_corpora(&root);
+    eprintln!("replayed {counts:?}");
+    assert!(counts.iter().any(|(_, n)| *n > 0));
     assert!(failed.is_empty(), "panicked on {failed:?}");
 }
 

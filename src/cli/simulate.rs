@@ -1,6 +1,6 @@
 //! `fpalab simulate OUT_DIR [--participants N] [--seed S] [--protocol thesis|short]
 //! [--errors realistic|none|FILE.toml] [--ten-minute all|first|none] [--dialect app2021|app2023|sdk[,…]]
-//! [--force]`
+//! [--imu-rate-hz 60|120] [--long-trial-s S] [--force]`
 
 use crate::simulate::{self, DotDialect, DvFrame, Protocol, SimConfig, SimErrors, TenMinute};
 use anyhow::Context;
@@ -44,6 +44,14 @@ pub struct Args {
     /// Leave `[lab]` out of the manifests (validate then finds the walkway from the heel path).
     #[arg(long)]
     pub no_lab: bool,
+    /// DOT output rate, Hz: 60 (the thesis) or any rate the DOT records (1, 4, 10, 12, 15, 20, 30, 120).
+    #[arg(long, default_value_t = 60, value_parser = parse_dot_rate)]
+    pub imu_rate_hz: u32,
+    /// Length of the long mixed trial `10MIN` of the thesis protocol, s (an hour: 3600; the memory
+    /// benchmark in docs/benchmarks.md). The walking conditions switch twice as in the thesis; the last
+    /// one goes on to the end.
+    #[arg(long, default_value_t = 600.0, value_parser = parse_long_trial)]
+    pub long_trial_s: f64,
     /// Overwrite existing files.
     #[arg(long)]
     pub force: bool,
@@ -68,6 +76,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             },
         },
         lab_in_manifest: !args.no_lab,
+        imu_rate_hz: args.imu_rate_hz,
+        long_trial_s: args.long_trial_s,
     };
     let bar = indicatif::ProgressBar::new(cfg.participants as u64);
     bar.set_style(
@@ -90,4 +100,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         sum.straight_strides
     );
     Ok(())
+}
+
+fn parse_dot_rate(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(r @ (1 | 4 | 10 | 12 | 15 | 20 | 30 | 60 | 120)) => Ok(r),
+        _ => Err(format!("a Movella DOT output rate in Hz: 1, 4, 10, 12, 15, 20, 30, 60 or 120, got `{s}`")),
+    }
+}
+
+fn parse_long_trial(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (60.0..=86_400.0).contains(&v) => Ok(v),
+        _ => Err(format!("seconds between 60 and 86400, got `{s}`")),
+    }
 }

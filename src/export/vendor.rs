@@ -37,6 +37,8 @@ pub struct DotHeader {
     pub device_tag: String,
     /// As the app prints it, e.g. `2023-03-14_10:21:13_804 GMT+1`.
     pub start_time: String,
+    /// The output rate the preamble states (`OutputRate:,60Hz`), Hz.
+    pub output_rate_hz: u32,
 }
 
 /// The DOT custom-mode-4 column header.
@@ -53,7 +55,7 @@ pub fn dot_csv(header: &DotHeader, rows: &[DotRow]) -> String {
     s.push_str("FirmwareVersion:,2.0.0\n");
     s.push_str("AppVersion:,2021.0\n");
     s.push_str("SyncStatus:,Synced\n");
-    s.push_str("OutputRate:,60Hz\n");
+    let _ = writeln!(s, "OutputRate:,{}Hz", header.output_rate_hz);
     s.push_str("FilterProfile:,General\n");
     s.push_str("Measurement Mode:,Custom Mode 4\n");
     let _ = writeln!(s, "StartTime: ,{}", header.start_time);
@@ -201,7 +203,7 @@ fn dot_csv_logger(dialect: DotDialect, header: &DotHeader, rows: &[DotRow]) -> S
     let _ = writeln!(s, "FirmwareVersion:,2.6.0{PAD}");
     let _ = writeln!(s, "AppVersion:,{app}{PAD}");
     let _ = writeln!(s, "SyncStatus:,Synced{PAD}");
-    let _ = writeln!(s, "OutputRate:,60Hz{PAD}");
+    let _ = writeln!(s, "OutputRate:,{}Hz{PAD}", header.output_rate_hz);
     let _ = writeln!(s, "FilterProfile:,General{PAD}");
     let _ = writeln!(s, "Measurement Mode:,Custom Mode 4{PAD}");
     let _ = writeln!(s, "StartTime:,{}{PAD}", logger_start_time(&header.start_time));
@@ -448,7 +450,11 @@ mod tests {
 
     #[test]
     fn logger_dialects_read_back() {
-        let h = DotHeader { device_tag: "DOT".into(), start_time: "2023-03-14_10:21:13_804 GMT+1".into() };
+        let h = DotHeader {
+            device_tag: "DOT".into(),
+            start_time: "2023-03-14_10:21:13_804 GMT+1".into(),
+            output_rate_hz: 60,
+        };
         let row = DotRow {
             packet_counter: 1,
             sample_time_fine_us: 4_294_960_000,
@@ -506,7 +512,11 @@ mod tests {
 
     #[test]
     fn dot_layout_matches_the_real_app_export() {
-        let h = DotHeader { device_tag: "DOT".into(), start_time: "2023-03-14_10:21:13_804 GMT+1".into() };
+        let h = DotHeader {
+            device_tag: "DOT".into(),
+            start_time: "2023-03-14_10:21:13_804 GMT+1".into(),
+            output_rate_hz: 60,
+        };
         let row = DotRow {
             packet_counter: 1,
             sample_time_fine_us: 4_294_960_000,

@@ -16,11 +16,20 @@ use std::path::Path;
 /// Format name shown to users.
 pub const FORMAT: &str = "Movella DOT CSV";
 
-/// Read a Movella DOT CSV file.
+/// Read a Movella DOT CSV file. The file is read in blocks of whole lines ([`BLOCK_BYTES`]), so its text is
+/// never held whole beside the samples (an hour at 120 Hz in full precision is 135 MB of text, 56 MB of
+/// samples). The first row that is not plain (or any error) sends it to [`parse`] of the whole file, so the
+/// recording, and every message with its line and column, are exactly [`parse`]'s.
 pub fn read(path: &Path) -> Result<ImuRecording> {
+    if let Some(rec) = read_in_blocks(path, BLOCK_BYTES) {
+        return Ok(rec);
+    }
     let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
     parse(path, &bytes)
 }
+
+/// The block size of [`read`], bytes.
+pub const BLOCK_BYTES: usize = 4 << 20;
 
 /// Whether `line` is the DOT column-header row (first field `PacketCounter` or `SampleTimeFine`).
 pub(crate) fn is_header_line(line: &str) -> bool {
@@ -33,11 +42,52 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<ImuRecording> {
     parse_impl(path, bytes, true)
 }
 
+/// What the file's text is like, for the dialect notes ([`text::Text`]'s flags).
+struct TextFlags {
+    had_bom: bool,
+    lossy: bool,
+    crlf: bool,
+    no_final_newline: bool,
+}
+
+/// The preamble and the header row: the recording with its source, dialect notes and metadata, the
+/// header (line number and text) and where the body starts (byte offset in `text`).
+struct Head<'a> {
+    rec: ImuRecording,
+    stated_rate: Option<f64>,
+    sep: u8,
+    header_ln: usize,
+    header_line: &'a str,
+    body_start: usize,
+}
+
+impl Head<'_> {
+    fn table(&self) -> Table<'_> {
+        Table {
+            vendor: Vendor::Dot,
+            sep: self.sep,
+            header_line_no: self.header_ln,
+            header: self.header_line,
+            stated_rate_hz: self.stated_rate,
+        }
+    }
+}
+
 /// `allow_fast`: read plain rows straight from the text in parallel (the result is the same either way;
 /// the tests compare both).
 fn parse_impl(path: &Path, bytes: &[u8], allow_fast: bool) -> Result<ImuRecording> {
     let t: Text = text::decode(path, bytes)?;
-    let mut lines = text::LineCursor::new(&t.text);
+    let flags = TextFlags { had_bom: t.had_bom, lossy: t.lossy, crlf: t.crlf, no_final_newline: t.no_final_newline };
+    let mut head = read_head(path, &t.text, &flags)?;
+    let mut rec = std::mem::take(&mut head.rec);
+    let table = head.table();
+    xsens::parse_body_text(path, &table, &t.text, head.body_start, head.header_ln + 1, allow_fast, &mut rec)?;
+    Ok(rec)
+}
+
+/// The preamble and header of `text` (the file's text, or its first whole lines).
+fn read_head<'a>(path: &Path, text: &'a str, t: &TextFlags) -> Result<Head<'a>> {
+    let mut lines = text::LineCursor::new(text);
     let mut rec = ImuRecording {
         source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect: Vec::new() },
         ..Default::default()
@@ -101,10 +151,78 @@ fn parse_impl(path: &Path, bytes: &[u8], allow_fast: bool) -> Result<ImuRecordin
     if t.no_final_newline {
         d.push("no final newline".into());
     }
+    Ok(Head { rec, stated_rate, sep, header_ln, header_line, body_start: lines.pos() })
+}
+
+/// [`read`] without the fallback: the file in blocks of `block` bytes (whole lines each; a line longer
+/// than a block, a file that is not UTF-8, a row that is not plain or any error gives `None`).
+fn read_in_blocks(path: &Path, block: usize) -> Option<ImuRecording> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(path).ok()?;
+    let len = f.metadata().ok()?.len();
+    if len == 0 || !f.metadata().ok()?.is_file() {
+        return None;
+    }
+    // The last byte, for the "no final newline" note.
+    f.seek(SeekFrom::End(-1)).ok()?;
+    let mut last = [0u8; 1];
+    f.read_exact(&mut last).ok()?;
+    f.seek(SeekFrom::Start(0)).ok()?;
+    // The first block must hold the first 64 KiB (where `text::decode` looks for CRLF) and the header.
+    let block = block.max(1 << 17);
+    let mut buf = vec![0u8; block];
+    let (mut filled, mut eof) = fill(&mut f, &mut buf, 0)?;
+    let bom = buf[..filled].starts_with(b"\xEF\xBB\xBF");
+    let off = if bom { 3 } else { 0 };
+    let head_end = if eof { filled } else { off + buf[off..filled].iter().rposition(|&b| b == b'\n')? + 1 };
+    let head_text = std::str::from_utf8(&buf[off..head_end]).ok()?;
+    let flags = TextFlags {
+        had_bom: bom,
+        lossy: false,
+        crlf: text::has_crlf(&buf[off..filled]),
+        no_final_newline: last[0] != b'\n',
+    };
+    let head = read_head(path, head_text, &flags).ok()?;
+    let header = head.header_line.to_string();
+    let (stated_rate, sep, header_ln, body_start) = (head.stated_rate, head.sep, head.header_ln, head.body_start);
+    let mut rec = head.rec;
     let table =
-        Table { vendor: Vendor::Dot, sep, header_line_no: header_ln, header: header_line, stated_rate_hz: stated_rate };
-    xsens::parse_body_text(path, &table, &t.text, lines.pos(), header_ln + 1, allow_fast, &mut rec)?;
-    Ok(rec)
+        Table { vendor: Vendor::Dot, sep, header_line_no: header_ln, header: &header, stated_rate_hz: stated_rate };
+    // Rows expected from the first block's line lengths (more only cost a reallocation).
+    let sample = &buf[off + body_start..head_end];
+    let lines = sample.iter().filter(|&&b| b == b'\n').count().max(1);
+    let expected = (len as f64 * lines as f64 / sample.len().max(1) as f64 * 1.01) as usize + 64;
+    let mut body = xsens::BodyBlocks::new(path, &table, expected)?;
+    let mut start = off + body_start;
+    loop {
+        let end = if eof { filled } else { start + buf[start..filled].iter().rposition(|&b| b == b'\n')? + 1 };
+        let piece = &buf[start..end];
+        std::str::from_utf8(piece).ok()?;
+        body.feed(piece)?;
+        if eof {
+            break;
+        }
+        buf.copy_within(end..filled, 0);
+        filled -= end;
+        start = 0;
+        (filled, eof) = fill(&mut f, &mut buf, filled)?;
+    }
+    body.finish(path, &table, &mut rec)?;
+    Some(rec)
+}
+
+/// Read from `f` into `buf[filled..]` until it is full or the file ends: the bytes now in `buf` and
+/// whether the file ended.
+fn fill(f: &mut impl std::io::Read, buf: &mut [u8], mut filled: usize) -> Option<(usize, bool)> {
+    while filled < buf.len() {
+        match f.read(&mut buf[filled..]) {
+            Ok(0) => return Some((filled, true)),
+            Ok(k) => filled += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(_) => return None,
+        }
+    }
+    Some((filled, false))
 }
 
 #[cfg(test)]
@@ -166,7 +284,11 @@ mod tests {
 
     /// A simulated-looking recording in every dialect the simulator writes.
     fn dialect_files() -> Vec<Vec<u8>> {
-        let h = DotHeader { device_tag: "T".into(), start_time: "2023-03-14_10:21:13_804 GMT+1".into() };
+        let h = DotHeader {
+            device_tag: "T".into(),
+            start_time: "2023-03-14_10:21:13_804 GMT+1".into(),
+            output_rate_hz: 60,
+        };
         let mut t: u64 = 4_294_900_000;
         let rows: Vec<DotRow> = (0..400u64)
             .map(|k| {
@@ -247,7 +369,11 @@ mod tests {
     #[test]
     fn big_files_are_read_in_chunks_like_small_ones() {
         // Larger than the one-piece limit, so the parallel chunks are used and their seams are tested.
-        let h = DotHeader { device_tag: "T".into(), start_time: "2023-03-14_10:21:13_804 GMT+1".into() };
+        let h = DotHeader {
+            device_tag: "T".into(),
+            start_time: "2023-03-14_10:21:13_804 GMT+1".into(),
+            output_rate_hz: 60,
+        };
         let rows: Vec<DotRow> = (0..3000u64)
             .map(|k| {
                 let a = k as f64 * 0.01;
@@ -271,6 +397,80 @@ mod tests {
             let e = parse_impl(Path::new("t.csv"), bad.as_bytes(), true).unwrap_err().to_string();
             assert!(e.contains(&format!(":{}:", 12 + 2999)), "{d:?}: {e}");
             same_both_ways(bad.as_bytes());
+        }
+    }
+
+    /// [`read`] with blocks of `block` bytes: the blocks, else the whole file.
+    fn read_blocks(path: &Path, block: usize) -> Result<ImuRecording> {
+        match read_in_blocks(path, block) {
+            Some(r) => Ok(r),
+            None => parse(path, &std::fs::read(path).unwrap()),
+        }
+    }
+
+    #[test]
+    fn blocks_read_exactly_like_the_whole_text() {
+        // The smallest block (128 KiB) over files of 3000 and 9000 rows (0.3–3 MB): many block seams, in
+        // every dialect, with CRLF, a BOM, no final newline, blank lines; then errors and odd rows at
+        // random places (the blocks give up and the whole file is read: the same message).
+        let dir = tempfile::tempdir().unwrap();
+        let h = DotHeader {
+            device_tag: "T".into(),
+            start_time: "2023-03-14_10:21:13_804 GMT+1".into(),
+            output_rate_hz: 120,
+        };
+        let rows = |n: u64| -> Vec<DotRow> {
+            (0..n)
+                .map(|k| {
+                    let a = k as f64 * 0.013;
+                    DotRow {
+                        packet_counter: k + 1 + k / 1001,
+                        sample_time_fine_us: (4_294_000_000u64 + 8_333 * k) as u32,
+                        quat: [a.cos(), 0.0, 1e-3 * a, a.sin()],
+                        dq: [1.0, 1e-4 * a.sin(), -2e-4, 3e-7],
+                        dv: [0.001 * a.cos(), -0.0021, 0.1634],
+                        mag: [0.5, 0.1, -0.8],
+                    }
+                })
+                .collect()
+        };
+        let mut files: Vec<(String, Vec<u8>, bool)> = Vec::new();
+        for (n, d) in [(3000, DotDialect::App2021), (9000, DotDialect::App2023), (3000, DotDialect::Sdk)] {
+            let text = vendor::dot_csv_dialect(d, &h, &rows(n));
+            files.push((format!("{d:?}"), text.clone().into_bytes(), true));
+            files.push((format!("{d:?} crlf"), text.replace('\n', "\r\n").into_bytes(), true));
+            files.push((format!("{d:?} bom, final newline"), format!("\u{feff}{text}\n").into_bytes(), true));
+            let blank = text.replacen("\n2000,", "\n\n  \n2000,", 1).replacen("\n2000, ", "\n\n\n2000, ", 1);
+            files.push((format!("{d:?} blank lines"), blank.into_bytes(), true));
+            let mut seed = 0x2545_f491_4f6c_dd1du64 ^ n;
+            for k in 0..12 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let mut m = text.clone().into_bytes();
+                let at = (seed as usize) % m.len();
+                m[at] = b", \n-.0e9E+N\t\xff"[(seed >> 40) as usize % 13];
+                files.push((format!("{d:?} mutation {k} at byte {at}"), m, false));
+            }
+        }
+        let dot_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dot");
+        for e in std::fs::read_dir(dot_dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "csv") {
+                files.push((p.display().to_string(), std::fs::read(&p).unwrap(), false));
+            }
+        }
+        for (k, (what, bytes, plain)) in files.iter().enumerate() {
+            let path = dir.path().join(format!("f{k}.csv"));
+            std::fs::write(&path, bytes).unwrap();
+            let want = summary(&parse_impl(&path, bytes, false));
+            if *plain {
+                assert!(read_in_blocks(&path, 1 << 17).is_some(), "{what}: not read in blocks");
+            }
+            for block in [1 << 17, BLOCK_BYTES] {
+                let got = summary(&read_blocks(&path, block));
+                assert!(got == want, "{what}, blocks of {block} B: differs from the whole text");
+            }
         }
     }
 }

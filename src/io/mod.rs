@@ -90,6 +90,11 @@ pub fn read_imu(path: &Path) -> Result<ImuRecording> {
 /// address (`--sensor`, `[imu] sensor` in session.toml). A file with several sensors needs one; naming a
 /// sensor for a file of any other format (one device per file) is an error.
 pub fn read_imu_sensor(path: &Path, sensor: Option<&str>) -> Result<ImuRecording> {
+    // The format from the first 64 KiB; a DOT CSV is then read in blocks ([`dot::read`]).
+    let format = detect_imu_format(&read_head(path, 1 << 16)?);
+    if format == Some(ImuFormat::Dot) && sensor.is_none() {
+        return dot::read(path);
+    }
     let bytes = read_bytes(path)?;
     if detect_imu_format(&bytes) == Some(ImuFormat::DotServer) {
         return dot_server::parse(path, &bytes, sensor);
@@ -168,6 +173,18 @@ pub fn reader_warnings(
 ) -> Vec<String> {
     let name = source.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     metadata.iter().filter_map(|(k, v)| k.strip_prefix("warning.").map(|what| format!("{name}: {what}: {v}"))).collect()
+}
+
+/// The first `n` bytes of a file (all of a shorter one).
+fn read_head(path: &Path, n: u64) -> Result<Vec<u8>> {
+    use std::io::Read;
+    if path.is_dir() {
+        return Err(Error::file(path, "is a folder, expected a file"));
+    }
+    let f = std::fs::File::open(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
+    let mut head = Vec::new();
+    f.take(n).read_to_end(&mut head).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
+    Ok(head)
 }
 
 fn read_bytes(path: &Path) -> Result<Vec<u8>> {

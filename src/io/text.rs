@@ -34,12 +34,13 @@ pub(crate) fn decode<'a>(path: &Path, bytes: &'a [u8]) -> Result<Text<'a>> {
         Ok(s) => (Cow::Borrowed(s), false),
         Err(_) => (String::from_utf8_lossy(body), true),
     };
-    let crlf = memchr_crlf(text.as_bytes());
+    let crlf = has_crlf(text.as_bytes());
     let no_final_newline = !text.ends_with('\n');
     Ok(Text { text, had_bom, lossy, crlf, no_final_newline })
 }
 
-fn memchr_crlf(b: &[u8]) -> bool {
+/// Whether a `\r\n` starts within the first 64 KiB of `b` (how [`decode`] sets [`Text::crlf`]).
+pub(crate) fn has_crlf(b: &[u8]) -> bool {
     b.windows(2).take(1 << 16).any(|w| w == b"\r\n")
 }
 

@@ -437,6 +437,20 @@ impl Samples {
         status_nonzero: bool,
         cell: impl FnMut(usize) -> CellValue,
     ) -> std::result::Result<(), RowError> {
+        self.push_time(cols, ln, stf, pc, status_nonzero)?;
+        self.rows.push(&cols.groups, cell)
+    }
+
+    /// The time and counter part of [`Samples::push_row`] (the group cells go to [`GroupRows::push`]; the
+    /// fast reader takes them in parallel chunks and appends them with [`GroupRows::append`]).
+    fn push_time(
+        &mut self,
+        cols: &Columns,
+        ln: usize,
+        stf: Option<u64>,
+        pc: Option<u64>,
+        status_nonzero: bool,
+    ) -> std::result::Result<(), RowError> {
         // Timestamp.
         if let Some(i) = cols.stf_idx {
             let raw = stf.ok_or(RowError::Cell(i, "an unsigned integer timestamp (SampleTimeFine)"))?;
@@ -497,18 +511,24 @@ impl Samples {
         if status_nonzero {
             self.status_nonzero += 1;
         }
-
-        self.rows.push(&cols.groups, cell)
+        Ok(())
     }
 }
 
 /// The data groups of the rows read so far, in the units of [`ImuRecording`] (gyroscope in rad/s), with
 /// each row's validity and the counts of invalid samples: the sample building of the DOT, MT Manager and
 /// DOT Server readers.
+///
+/// The samples are kept in the recording's own types (no second copy when the recording is assembled):
+/// the 3-wide groups as vectors, `Quat`/`dq` as quaternions, the rotation matrix as its 9 entries.
 #[derive(Debug, Default)]
 pub(crate) struct GroupRows {
-    /// Per group, its members row after row.
-    pub data: [Vec<f64>; N_GROUPS],
+    /// Per 3-wide group (`dv`, `Acc`, `Gyr`, `Mag`, `Euler`, `FreeAcc`), its rows (empty for the others).
+    v3: [Vec<Vector3<f64>>; N_GROUPS],
+    /// `Quat` and `dq`, normalised (empty for the other groups).
+    q4: [Vec<UnitQuaternion<f64>>; N_GROUPS],
+    /// The rotation matrix `Mat[r][c]`, row-major.
+    mat: Vec<[f64; 9]>,
     pub valid: Vec<bool>,
     pub empty_cell_samples: usize,
     pub zero_quat_samples: usize,
@@ -517,11 +537,27 @@ pub(crate) struct GroupRows {
 
 impl GroupRows {
     pub(crate) fn with_capacity(layout: &GroupLayout, n: usize) -> GroupRows {
+        let cap = |g: usize, w: usize| if layout.present[g] && WIDTH[g] == w { n } else { 0 };
         GroupRows {
-            data: std::array::from_fn(|g| Vec::with_capacity(if layout.present[g] { n * WIDTH[g] } else { 0 })),
+            v3: std::array::from_fn(|g| Vec::with_capacity(cap(g, 3))),
+            q4: std::array::from_fn(|g| Vec::with_capacity(cap(g, 4))),
+            mat: Vec::with_capacity(cap(MAT, 9)),
             valid: Vec::with_capacity(n),
             ..Default::default()
         }
+    }
+
+    /// Move `other`'s rows (read after this one's) to the end of this one, with its counts.
+    pub(crate) fn append(&mut self, mut other: GroupRows) {
+        for g in 0..N_GROUPS {
+            self.v3[g].append(&mut other.v3[g]);
+            self.q4[g].append(&mut other.q4[g]);
+        }
+        self.mat.append(&mut other.mat);
+        self.valid.append(&mut other.valid);
+        self.empty_cell_samples += other.empty_cell_samples;
+        self.zero_quat_samples += other.zero_quat_samples;
+        self.zero_acc_gyr_samples += other.zero_acc_gyr_samples;
     }
 
     /// Take one row's group cells (`cell(i)`: the cell in field `i`). An empty cell, or a non-finite one
@@ -609,8 +645,17 @@ impl GroupRows {
             if g == GYR {
                 gyr_zero = vals[..3].iter().all(|&v| v == 0.0) && !empty;
             }
-            let scale = if g == GYR { layout.gyr_scale } else { 1.0 };
-            self.data[g].extend(vals[..w].iter().map(|v| v * scale));
+            match g {
+                QUAT | DQ => {
+                    self.q4[g].push(UnitQuaternion::new_unchecked(Quaternion::new(vals[0], vals[1], vals[2], vals[3])))
+                }
+                MAT => self.mat.push(vals),
+                GYR => {
+                    let s = layout.gyr_scale;
+                    self.v3[g].push(Vector3::new(vals[0] * s, vals[1] * s, vals[2] * s))
+                }
+                _ => self.v3[g].push(Vector3::new(vals[0], vals[1], vals[2])),
+            }
         }
         if layout.present[ACC] && layout.present[GYR] && acc_zero && gyr_zero {
             // Row 0 of a DOT recording export: Acc = Gyr = 0 exactly, no measurement yet.
@@ -652,32 +697,21 @@ impl GroupRows {
     /// The recording's vectors from the groups present, and the validity: the orientation from `Quat_*`,
     /// else the rotation matrix, else the Euler angles (saying so in `metadata["orientation_source"]`).
     pub(crate) fn assemble(self, present: &[bool; N_GROUPS], rec: &mut ImuRecording) {
-        let data = &self.data;
-        let v3 = |g: usize| -> Option<Vec<Vector3<f64>>> {
-            present[g].then(|| data[g].chunks_exact(3).map(|c| Vector3::new(c[0], c[1], c[2])).collect())
-        };
-        let q4 = |g: usize| -> Option<Vec<UnitQuaternion<f64>>> {
-            present[g].then(|| {
-                data[g]
-                    .chunks_exact(4)
-                    .map(|c| UnitQuaternion::new_unchecked(Quaternion::new(c[0], c[1], c[2], c[3])))
-                    .collect()
-            })
-        };
-        rec.dq = q4(DQ);
-        rec.dv_mps = v3(DV);
-        rec.acc_s_mps2 = v3(ACC);
-        rec.gyr_s_radps = v3(GYR);
-        rec.mag_s = v3(MAG);
-        rec.free_acc_l_mps2 = v3(FREE_ACC);
-        rec.euler_deg = v3(EULER);
+        let GroupRows { mut v3, mut q4, mat, valid, .. } = self;
+        let mut v = |g: usize| present[g].then(|| std::mem::take(&mut v3[g]));
+        rec.dv_mps = v(DV);
+        rec.acc_s_mps2 = v(ACC);
+        rec.gyr_s_radps = v(GYR);
+        rec.mag_s = v(MAG);
+        rec.free_acc_l_mps2 = v(FREE_ACC);
+        rec.euler_deg = v(EULER);
+        rec.dq = present[DQ].then(|| std::mem::take(&mut q4[DQ]));
         rec.quat_ls = if present[QUAT] {
-            q4(QUAT)
+            Some(std::mem::take(&mut q4[QUAT]))
         } else if present[MAT] {
             rec.metadata.insert("orientation_source".into(), "rotation matrix Mat[r][c] (R_LS)".into());
             Some(
-                data[MAT]
-                    .chunks_exact(9)
+                mat.iter()
                     .map(|c| {
                         let m = Matrix3::from_row_slice(c);
                         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
@@ -686,16 +720,15 @@ impl GroupRows {
             )
         } else if present[EULER] {
             rec.metadata.insert("orientation_source".into(), "Euler_X..Z (roll, pitch, yaw), ZYX degrees".into());
-            Some(
-                data[EULER]
-                    .chunks_exact(3)
+            rec.euler_deg.as_ref().map(|e| {
+                e.iter()
                     .map(|c| UnitQuaternion::from_euler_angles(c[0].to_radians(), c[1].to_radians(), c[2].to_radians()))
-                    .collect(),
-            )
+                    .collect()
+            })
         } else {
             None
         };
-        rec.valid = self.valid;
+        rec.valid = valid;
     }
 }
 
@@ -917,11 +950,12 @@ fn assemble(
 }
 
 /// The rows read straight from the text: plain cells only (numbers, `Status`, columns fpalab does not use),
-/// in line-aligned chunks in parallel, then taken in order by [`Samples::push_row`] like the field-by-field
-/// reader's. `None` as soon as anything is not plain or a row would be an error: the caller then reads the
-/// body field by field, for the exact message.
+/// in line-aligned chunks in parallel — each chunk's group cells taken by [`GroupRows::push`] there —, then
+/// the times and counters in order by [`Samples::push_time`], like the field-by-field reader's. `None` as
+/// soon as anything is not plain or a row would be an error: the caller then reads the body field by
+/// field, for the exact message.
 mod fast {
-    use super::{CellValue, Columns, Samples, Table, N_GROUPS, WIDTH};
+    use super::{CellValue, Columns, GroupRows, Samples, Table, N_GROUPS, WIDTH};
     use crate::io::text::{self, line_chunks};
     use rayon::prelude::*;
 
@@ -936,60 +970,91 @@ mod fast {
         Value,
     }
 
-    /// One chunk's rows: the integer cells, the status flags and the group cells (`per_row` a row).
-    #[derive(Default)]
+    /// How a row's fields are read: what each field is, and where a group cell's value goes in the row.
+    pub(super) struct Plan {
+        fields: Vec<Field>,
+        pos_of: Vec<usize>,
+        per_row: usize,
+        required: usize,
+        sep: u8,
+    }
+
+    impl Plan {
+        pub(super) fn new(table: &Table<'_>, cols: &Columns) -> Option<Plan> {
+            let n_fields = cols.required_fields.max(cols.status_idx.map_or(0, |i| i + 1));
+            let mut fields = vec![Field::Skip; n_fields];
+            let mut pos_of = vec![usize::MAX; n_fields];
+            for g in 0..N_GROUPS {
+                if cols.groups.present[g] {
+                    for k in 0..WIDTH[g] {
+                        fields[cols.groups.slot[g][k]?] = Field::Value;
+                    }
+                }
+            }
+            // A row's group cells are kept in field order.
+            let mut per_row = 0;
+            for (i, f) in fields.iter().enumerate() {
+                if matches!(f, Field::Value) {
+                    pos_of[i] = per_row;
+                    per_row += 1;
+                }
+            }
+            if let Some(i) = cols.status_idx {
+                fields[i] = Field::Status;
+            }
+            if let Some(i) = cols.stf_idx {
+                fields[i] = Field::Stf;
+            }
+            if let Some(i) = cols.pc_idx {
+                fields[i] = Field::Pc;
+            }
+            Some(Plan { fields, pos_of, per_row, required: cols.required_fields, sep: table.sep })
+        }
+    }
+
+    /// One chunk's rows: the integer cells, the status flags and the group rows.
     struct Chunk {
         stf: Vec<u64>,
         pc: Vec<u64>,
         status: Vec<bool>,
-        vals: Vec<f64>,
-        rows: usize,
+        rows: GroupRows,
     }
 
+    /// All rows of `body` (whole lines), as a new [`Samples`].
     pub(super) fn read_rows(table: &Table<'_>, cols: &Columns, body: &[u8]) -> Option<Samples> {
-        let n_fields = cols.required_fields.max(cols.status_idx.map_or(0, |i| i + 1));
-        let mut plan = vec![Field::Skip; n_fields];
-        let mut pos_of = vec![usize::MAX; n_fields];
-        for g in 0..N_GROUPS {
-            if cols.groups.present[g] {
-                for k in 0..WIDTH[g] {
-                    plan[cols.groups.slot[g][k]?] = Field::Value;
-                }
-            }
-        }
-        // A row's group cells are kept in field order.
-        let mut per_row = 0;
-        for (i, f) in plan.iter().enumerate() {
-            if matches!(f, Field::Value) {
-                pos_of[i] = per_row;
-                per_row += 1;
-            }
-        }
-        if let Some(i) = cols.status_idx {
-            plan[i] = Field::Status;
-        }
-        if let Some(i) = cols.stf_idx {
-            plan[i] = Field::Stf;
-        }
-        if let Some(i) = cols.pc_idx {
-            plan[i] = Field::Pc;
-        }
-        // Small files are read in one piece; big ones in a few chunks per thread (the load evens out).
-        let pieces = if body.len() < (1 << 18) { 1 } else { 4 * rayon::current_num_threads() };
-        let chunks: Vec<Chunk> = line_chunks(body, pieces)
-            .into_par_iter()
-            .map(|r| read_chunk(&body[r], table.sep, &plan, cols.required_fields, per_row))
-            .collect::<Option<Vec<Chunk>>>()?;
-        let n = chunks.iter().map(|c| c.rows).sum();
+        let plan = Plan::new(table, cols)?;
+        let chunks = read_chunks(&plan, cols, body)?;
+        let n: usize = chunks.iter().map(|c| c.status.len()).sum();
         let mut s = Samples::with_capacity(cols, n);
-        for c in &chunks {
-            for r in 0..c.rows {
-                let vals = &c.vals[r * per_row..(r + 1) * per_row];
-                let cell = |i: usize| CellValue::Number(vals[pos_of[i]]);
-                s.push_row(cols, 0, c.stf.get(r).copied(), c.pc.get(r).copied(), c.status[r], cell).ok()?;
-            }
-        }
+        take_chunks(&mut s, cols, chunks)?;
         Some(s)
+    }
+
+    /// The rows of `body` (whole lines, read after those already in `s`) added to `s`.
+    pub(super) fn feed(s: &mut Samples, plan: &Plan, cols: &Columns, body: &[u8]) -> Option<()> {
+        let chunks = read_chunks(plan, cols, body)?;
+        take_chunks(s, cols, chunks)
+    }
+
+    fn read_chunks(plan: &Plan, cols: &Columns, body: &[u8]) -> Option<Vec<Chunk>> {
+        // Small pieces are read in one chunk; big ones in a few chunks per thread (the load evens out).
+        let pieces = if body.len() < (1 << 18) { 1 } else { 4 * rayon::current_num_threads() };
+        line_chunks(body, pieces).into_par_iter().map(|r| read_chunk(&body[r], plan, cols)).collect()
+    }
+
+    fn take_chunks(s: &mut Samples, cols: &Columns, chunks: Vec<Chunk>) -> Option<()> {
+        let n: usize = chunks.iter().map(|c| c.status.len()).sum();
+        s.ticks.reserve(n);
+        if cols.pc_idx.is_some() {
+            s.counters.reserve(n);
+        }
+        for c in chunks {
+            for r in 0..c.status.len() {
+                s.push_time(cols, 0, c.stf.get(r).copied(), c.pc.get(r).copied(), c.status[r]).ok()?;
+            }
+            s.rows.append(c.rows);
+        }
+        Some(())
     }
 
     #[inline(always)]
@@ -997,15 +1062,21 @@ mod fast {
         b != sep && (b == b' ' || b == b'\t' || b == b'\r')
     }
 
-    /// Read the rows of `b` (whole lines) by `plan`; `None` at the first cell that is not plain.
-    fn read_chunk(b: &[u8], sep: u8, plan: &[Field], required: usize, per_row: usize) -> Option<Chunk> {
+    /// Read the rows of `b` (whole lines) by `plan`; `None` at the first cell that is not plain or the first
+    /// row [`GroupRows::push`] refuses.
+    fn read_chunk(b: &[u8], plan: &Plan, cols: &Columns) -> Option<Chunk> {
+        let (sep, fields, required) = (plan.sep, &plan.fields[..], plan.required);
         let n = b.len();
-        let mut c = Chunk::default();
-        let est_rows = n / (8 * per_row.max(1) + 16) + 1;
-        c.vals.reserve(est_rows * per_row);
-        c.status.reserve(est_rows);
+        let est_rows = n / (8 * plan.per_row.max(1) + 16) + 1;
+        let mut c = Chunk {
+            stf: Vec::with_capacity(if cols.stf_idx.is_some() { est_rows } else { 0 }),
+            pc: Vec::with_capacity(if cols.pc_idx.is_some() { est_rows } else { 0 }),
+            status: Vec::with_capacity(est_rows),
+            rows: GroupRows::with_capacity(&cols.groups, est_rows),
+        };
+        let mut vals: Vec<f64> = Vec::with_capacity(plan.per_row);
         let mut p = 0;
-        'rows: while p < n {
+        while p < n {
             // A blank line (only spaces) is skipped, as the field-by-field reader does.
             let mut q = p;
             while q < n && matches!(b[q], b' ' | b'\t' | b'\r') {
@@ -1018,6 +1089,7 @@ mod fast {
                 p = q + 1;
                 continue;
             }
+            vals.clear();
             let mut status = false;
             let mut f = 0;
             let mut x = p;
@@ -1025,7 +1097,7 @@ mod fast {
                 while x < n && is_pad(b[x], sep) {
                     x += 1;
                 }
-                match plan[f] {
+                match fields[f] {
                     Field::Skip => {
                         while x < n && b[x] != sep && b[x] != b'\n' {
                             x += 1;
@@ -1033,7 +1105,7 @@ mod fast {
                     }
                     Field::Stf | Field::Pc => {
                         let (v, e) = text::uint_at(b, x)?;
-                        if matches!(plan[f], Field::Stf) {
+                        if matches!(fields[f], Field::Stf) {
                             c.stf.push(v);
                         } else {
                             c.pc.push(v);
@@ -1056,7 +1128,7 @@ mod fast {
                         if !v.is_finite() {
                             return None;
                         }
-                        c.vals.push(v);
+                        vals.push(v);
                         x = e;
                     }
                 }
@@ -1075,7 +1147,7 @@ mod fast {
                     return None;
                 }
                 x += 1;
-                if f == plan.len() {
+                if f == fields.len() {
                     // Columns after the last one used: to the line end.
                     match b[x..].iter().position(|&ch| ch == b'\n') {
                         Some(k) => p = x + k + 1,
@@ -1084,12 +1156,42 @@ mod fast {
                     break;
                 }
             }
+            debug_assert_eq!(vals.len(), plan.per_row);
+            c.rows.push(&cols.groups, |i| CellValue::Number(vals[plan.pos_of[i]])).ok()?;
             c.status.push(status);
-            c.rows += 1;
-            debug_assert_eq!(c.vals.len(), c.rows * per_row);
-            continue 'rows;
         }
         Some(c)
+    }
+}
+
+/// The body of a table read piece by piece (whole lines each, in file order) with the fast reader, so
+/// the text is never held whole: [`BodyBlocks::feed`] each piece, then [`BodyBlocks::finish`]. `None` from
+/// either: a row that is not plain, or an error; the caller then reads the whole file with
+/// [`parse_body_text`] for the exact message (the recording is the same either way).
+pub(crate) struct BodyBlocks {
+    cols: Columns,
+    plan: fast::Plan,
+    samples: Samples,
+}
+
+impl BodyBlocks {
+    /// Map the header's columns; `expected_rows` reserves the sample vectors (an estimate: more rows
+    /// than that only cost a reallocation).
+    pub(crate) fn new(path: &Path, table: &Table<'_>, expected_rows: usize) -> Option<BodyBlocks> {
+        let cols = Columns::from_header(path, table).ok()?;
+        let plan = fast::Plan::new(table, &cols)?;
+        let samples = Samples::with_capacity(&cols, expected_rows);
+        Some(BodyBlocks { cols, plan, samples })
+    }
+
+    /// Read the rows of `piece` (whole lines, after the previous pieces').
+    pub(crate) fn feed(&mut self, piece: &[u8]) -> Option<()> {
+        fast::feed(&mut self.samples, &self.plan, &self.cols, piece)
+    }
+
+    /// Time, rate, gaps and metadata, and the recording's fields, as [`parse_body_text`] ends.
+    pub(crate) fn finish(self, path: &Path, table: &Table<'_>, rec: &mut ImuRecording) -> Option<()> {
+        finish(path, table, &self.cols, self.samples, rec).ok()
     }
 }
 

@@ -90,6 +90,13 @@ pub struct SimConfig {
     /// Write the walkway limits as `[lab]` into every manifest (default). Without them, `validate`
     /// uses `walkway = "auto"` (another lab's user who has not measured the walkway).
     pub lab_in_manifest: bool,
+    /// The DOT output rate, Hz (60, or 120 as the DOT also records); `SampleTimeFine` steps by
+    /// [`sensor::dot_dt_us`] and the preamble states it (`OutputRate:`).
+    pub imu_rate_hz: u32,
+    /// Length of the long mixed trial (`10MIN`), s: 600 in the thesis protocol; longer for day-long or
+    /// hour-long recordings (the memory benchmark of docs/benchmarks.md uses 3600). The short protocol
+    /// keeps its 75 s.
+    pub long_trial_s: f64,
 }
 
 impl Default for SimConfig {
@@ -104,6 +111,8 @@ impl Default for SimConfig {
             dot_dialects: vec![DotDialect::App2021],
             variant: protocol::LabVariant::default(),
             lab_in_manifest: true,
+            imu_rate_hz: 60,
+            long_trial_s: 600.0,
         }
     }
 }
@@ -168,8 +177,15 @@ fn file_stem(name: &str) -> String {
 /// Simulate participant `index` (0-based) of the cohort described by `cfg`.
 pub fn simulate_participant(cfg: &SimConfig, index: usize) -> SessionSim {
     let p = Participant::draw(cfg.seed, index, &cfg.errors);
-    let plans =
-        protocol::session_plan(&p, cfg.seed, cfg.protocol, cfg.has_ten_minute(index), cfg.sync_lift_s(), &cfg.variant);
+    let plans = protocol::session_plan(
+        &p,
+        cfg.seed,
+        cfg.protocol,
+        cfg.has_ten_minute(index),
+        cfg.sync_lift_s(),
+        &cfg.variant,
+        cfg.long_trial_s,
+    );
     let mut r = Rng::fork(cfg.seed, &[3, index as u64]);
     let drift_sign = if r.uniform() < 0.5 { -1.0 } else { 1.0 };
     let drift_rate = drift_sign * cfg.errors.fixture_drift_deg_per_10min.to_radians() / 600.0;
@@ -183,6 +199,7 @@ pub fn simulate_participant(cfg: &SimConfig, index: usize) -> SessionSim {
             drift0_rad: drift_rate * session_t,
             drift_rate_radps: drift_rate,
             dv_end_frame: cfg.dv_frame == DvFrame::End,
+            dt_us: sensor::dot_dt_us(cfg.imu_rate_hz),
         };
         let imu = sensor::simulate_imu(&plan, &setup, &mut tr);
         let has_mocap = plan.kind != TrialKind::Dynamic;
@@ -222,6 +239,7 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
         let header = DotHeader {
             device_tag: format!("FPA-{}", p.id),
             start_time: format!("2023-03-{day:02}_10:{minute:02}:13_{:03} GMT+1", (p.index * 37 + k * 11) % 1000),
+            output_rate_hz: cfg.imu_rate_hz,
         };
         out.push((dir.join(&t.imu_file), vendor::dot_csv_dialect(cfg.dot_dialect(p.index), &header, &t.imu.rows)));
         if let (Some(m), Some(f)) = (&t.mocap, &t.mocap_file) {
@@ -526,8 +544,8 @@ pub fn to_recording(imu: &ImuSim) -> crate::model::ImuRecording {
     use nalgebra::{Quaternion, UnitQuaternion, Vector3};
     let rows = &imu.rows;
     let mut rec = crate::model::ImuRecording {
-        sample_rate_hz: 1e6 / sensor::DOT_DT_US as f64,
-        stated_rate_hz: Some(60.0),
+        sample_rate_hz: 1e6 / imu.dt_us as f64,
+        stated_rate_hz: Some((1e6 / imu.dt_us as f64).round()),
         ..Default::default()
     };
     rec.source.format = "Movella DOT CSV (simulated, in memory)".into();
@@ -563,4 +581,43 @@ pub fn to_recording(imu: &ImuSim) -> crate::model::ImuRecording {
     rec.valid = vec![true; rows.len()];
     rec.time_s = time;
     rec
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rate_and_long_trial_options() {
+        // The long trial lasts what was asked (the 600 s default gives the thesis' 10-minute file).
+        let cfg = SimConfig { participants: 1, long_trial_s: 1800.0, ..Default::default() };
+        let p = Participant::draw(cfg.seed, 0, &cfg.errors);
+        for (asked, want) in [(600.0, 600.0), (1800.0, 1800.0)] {
+            let plans = protocol::session_plan(&p, 1, Protocol::Thesis, true, cfg.sync_lift_s(), &cfg.variant, asked);
+            let long = plans.last().unwrap();
+            assert_eq!(long.name, "10MIN");
+            assert!((long.t_end_s - want).abs() < 15.0, "asked {asked} s, got {} s", long.t_end_s);
+        }
+        // At 120 Hz `SampleTimeFine` steps by 8 333 µs, the preamble says 120Hz and the reader agrees.
+        let cfg = SimConfig { participants: 1, protocol: Protocol::Short, imu_rate_hz: 120, ..Default::default() };
+        let s = simulate_participant(&cfg, 0);
+        let t = &s.trials[0];
+        assert_eq!(t.imu.dt_us, 8_333);
+        let dt = t.imu.rows[1].sample_time_fine_us.wrapping_sub(t.imu.rows[0].sample_time_fine_us);
+        assert!(dt.is_multiple_of(8_333) && dt > 0, "{dt}");
+        let n_60 = {
+            let c60 = SimConfig { imu_rate_hz: 60, ..cfg.clone() };
+            simulate_participant(&c60, 0).trials[0].imu.n_generated
+        };
+        assert!((t.imu.n_generated as f64 / n_60 as f64 - 2.0).abs() < 0.01, "{} vs {n_60}", t.imu.n_generated);
+        let files = session_files(&cfg, &s);
+        let (path, text) = files.iter().find(|(p, _)| p.extension().is_some_and(|e| e == "csv")).unwrap();
+        assert!(text.contains("OutputRate:,120Hz"), "{}", path.display());
+        let rec = crate::io::dot::parse(path, text.as_bytes()).unwrap();
+        assert_eq!(rec.stated_rate_hz, Some(120.0));
+        assert!((rec.sample_rate_hz - 120.0).abs() < 0.01, "{}", rec.sample_rate_hz);
+        let mem = to_recording(&t.imu);
+        assert_eq!(mem.stated_rate_hz, Some(120.0));
+        assert_eq!(mem.sample_rate_hz.to_bits(), rec.sample_rate_hz.to_bits());
+    }
 }

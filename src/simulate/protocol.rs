@@ -733,7 +733,9 @@ pub fn walking_trial(
     }
 }
 
-/// The trials of one participant's session, in the order they were recorded.
+/// The trials of one participant's session, in the order they were recorded. `long_trial_s`: the length
+/// of the thesis protocol's long mixed trial (`10MIN`), s (600 in the thesis; the last condition goes on
+/// after the second switch).
 pub fn session_plan(
     p: &Participant,
     seed: u64,
@@ -741,12 +743,14 @@ pub fn session_plan(
     ten_minute: bool,
     t_lift: f64,
     variant: &LabVariant,
+    long_trial_s: f64,
 ) -> Vec<TrialPlan> {
     let mut r = Rng::fork(seed, &[2, p.index as u64]);
     let mut out = Vec::new();
+    let walk_s = long_trial_s - 10.0 - t_lift;
     let (static_s, cycles, passes, mixed) = match protocol {
         // The 10-minute trial: the whole file lasts about 600 s (walking ≈ 590 s after the sync).
-        Protocol::Thesis => (8.0, 7, 8, WalkLength::Mixed { duration_s: 590.0 - t_lift, switch_s: (180.0, 210.0) }),
+        Protocol::Thesis => (8.0, 7, 8, WalkLength::Mixed { duration_s: walk_s, switch_s: (180.0, 210.0) }),
         Protocol::Short => (5.0, 3, 2, WalkLength::Mixed { duration_s: 70.0, switch_s: (20.0, 25.0) }),
     };
     out.push(static_trial(p, &mut r, static_s));

@@ -57,6 +57,8 @@ pub struct ImuSim {
     pub true_quat: Vec<UnitQuaternion<f64>>,
     /// Heading error of the output at each generated sample, deg.
     pub heading_error_deg: Vec<f64>,
+    /// Sample interval, µs ([`ImuSetup::dt_us`]).
+    pub dt_us: u64,
 }
 
 /// A simulated mocap file: frame `j` at `j / 100` s after its first frame; positions lab, mm.
@@ -135,6 +137,14 @@ pub struct ImuSetup<'a> {
     pub drift_rate_radps: f64,
     /// Express `dv` in the sensor frame at the end of each interval instead of its start.
     pub dv_end_frame: bool,
+    /// Sample interval, µs (`SampleTimeFine` ticks a sample): [`DOT_DT_US`] at 60 Hz, [`dot_dt_us`].
+    pub dt_us: u64,
+}
+
+/// The DOT sample interval at `rate_hz` (Hz), µs: `SampleTimeFine` advances by this per sample (16 667 at
+/// 60 Hz, 8 333 at 120 Hz).
+pub fn dot_dt_us(rate_hz: u32) -> u64 {
+    (1e6 / rate_hz.max(1) as f64).round() as u64
 }
 
 /// Simulate the DOT file of one trial.
@@ -149,9 +159,10 @@ pub fn simulate_imu(plan: &TrialPlan, setup: &ImuSetup<'_>, rng: &mut Rng) -> Im
         drift0_rad: setup.drift0_rad,
         drift_rate_radps: setup.drift_rate_radps,
     };
-    let dt = DOT_DT_US as f64 * 1e-6;
+    let dt_us = setup.dt_us;
+    let dt = dt_us as f64 * 1e-6;
     let n = (plan.t_end_s / dt).floor() as usize + 1;
-    let duration_us = n as u64 * DOT_DT_US;
+    let duration_us = n as u64 * dt_us;
     let start_us: u32 = if e.sample_time_wrap {
         let before = (rng.range(0.2, 0.8) * duration_us as f64) as u64;
         ((1u64 << 32) - before) as u32
@@ -259,14 +270,14 @@ pub fn simulate_imu(plan: &TrialPlan, setup: &ImuSetup<'_>, rng: &mut Rng) -> Im
         let dqi = dq.into_inner();
         rows.push(DotRow {
             packet_counter: i as u64 + 1,
-            sample_time_fine_us: start_us.wrapping_add((i as u64 * DOT_DT_US) as u32),
+            sample_time_fine_us: start_us.wrapping_add((i as u64 * dt_us) as u32),
             quat: [qo.w, qo.i, qo.j, qo.k],
             dq: [dqi.w, dqi.i, dqi.j, dqi.k],
             dv: [dv.x, dv.y, dv.z],
             mag: [mag.x, mag.y, mag.z],
         });
     }
-    ImuSim { rows, n_generated: n, packets_lost: lost, start_us, true_quat, heading_error_deg }
+    ImuSim { rows, n_generated: n, packets_lost: lost, start_us, true_quat, heading_error_deg, dt_us }
 }
 
 fn wrap(a: f64) -> f64 {

@@ -7,7 +7,7 @@
 mod sessioncommon;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers, MouseButton, MouseEvent, MouseEventKind};
-use fpalab::tui::app::{self, param_rows, ChartKind, Column, Focus, Input, KEYS};
+use fpalab::tui::app::{self, param_rows, ChartKind, Column, Focus, KEYS};
 use fpalab::tui::{draw, Tui};
 use fpalab::workbench::state;
 use fpalab::workbench::{load, Core};
@@ -201,10 +201,7 @@ fn key(t: &mut Tui, term: &mut Terminal<TestBackend>, code: KeyCode, m: KeyModif
 
 /// Replace the text of the open input field with `text` and press Enter.
 fn retype(t: &mut Tui, term: &mut Terminal<TestBackend>, text: &str) -> String {
-    let n = match &t.input {
-        Some(Input::Param { text, .. } | Input::Note { text, .. } | Input::Path { text, .. }) => text.chars().count(),
-        None => panic!("no input field open"),
-    };
+    let n = t.input.as_ref().expect("an input field open").text().chars().count();
     for _ in 0..n {
         t.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
     }
@@ -244,8 +241,8 @@ fn every_key_binding_in_the_help_does_what_it_says() {
         "w",
         "c",
         "+ / -",
-        "x",
-        "R",
+        "x / R",
+        "f F g t",
         "d / D",
         "P",
         "a / u / r",
@@ -485,6 +482,45 @@ fn every_key_binding_in_the_help_does_what_it_says() {
     assert!(state::review_reasons(&t.core.state)[k].is_some(), "R read the file again");
     assert!(s.contains("excluded by a reviewer"), "the warning line says so:\n{s}");
 
+    // f / F / g / t set the feedback lane (drawn under the FPA chart); the lane's counts are the core's.
+    while t.chart != ChartKind::Fpa {
+        key(&mut t, &mut term, KeyCode::Char('c'), none);
+    }
+    let lane_line = |s: &str| s.lines().find(|l| l.contains("│fired ")).map(str::to_string);
+    let fired_of = |t: &Tui| {
+        let l = fpalab::workbench::feedback::feedback_lane(&t.core.state).expect("a lane");
+        format!("fired {}/{}", l.summary.fired, l.summary.given)
+    };
+    let s = key(&mut t, &mut term, KeyCode::Char('f'), none);
+    assert!(s.contains("feedback band, low:high °") && s.contains("10:20"), "{s}");
+    let s = retype(&mut t, &mut term, "-60:60");
+    assert_eq!(t.core.state.feedback.band_deg, [-60.0, 60.0]);
+    assert!(lane_line(&s).unwrap_or_default().contains("fired 0/"), "a band holding every FPA fires none:\n{s}");
+    key(&mut t, &mut term, KeyCode::Char('f'), none);
+    let s = retype(&mut t, &mut term, "10:20");
+    assert!(lane_line(&s).unwrap_or_default().contains(&fired_of(&t)), "{s}");
+    key(&mut t, &mut term, KeyCode::Char('f'), none);
+    let s = retype(&mut t, &mut term, "20:10");
+    assert!(s.contains("error: feedback band 20–10°"), "an inverted band is refused:\n{s}");
+    assert_eq!(t.core.state.feedback.band_deg, [10.0, 20.0]);
+    let s = key(&mut t, &mut term, KeyCode::Char('F'), none);
+    assert!(s.contains("feedback rule, last or mean:N") && s.contains("mean:3"), "{s}");
+    let s = retype(&mut t, &mut term, "last");
+    assert_eq!(t.core.state.feedback.rule, fpalab::stream::feedback::FeedbackRule::LastStride);
+    assert!(lane_line(&s).unwrap_or_default().contains(&fired_of(&t)), "{s}");
+    key(&mut t, &mut term, KeyCode::Char('F'), none);
+    let s = retype(&mut t, &mut term, "mean:0");
+    assert!(s.contains("error: feedback rule"), "{s}");
+    let gating = t.core.state.feedback.gating;
+    let s = key(&mut t, &mut term, KeyCode::Char('g'), none);
+    assert_eq!(t.core.state.feedback.gating, !gating);
+    assert!(lane_line(&s).unwrap_or_default().contains(&fired_of(&t)), "{s}");
+    key(&mut t, &mut term, KeyCode::Char('g'), none);
+    let traj = t.core.state.feedback.trajectory;
+    key(&mut t, &mut term, KeyCode::Char('t'), none);
+    assert_eq!(t.core.state.feedback.trajectory, !traj);
+    key(&mut t, &mut term, KeyCode::Char('t'), none);
+
     // m lists every warning and message; Esc closes it.
     let s = key(&mut t, &mut term, KeyCode::Char('m'), none);
     assert!(t.show_messages && s.contains("warnings and messages"), "{s}");
@@ -587,6 +623,7 @@ fn a_single_imu_file_in_80x24() {
     assert!(s0.contains("⚠ calibration: dynamic needs calibration trials, which a single file lacks"), "{s0}");
     assert!(s0.contains("no optical reference"), "the summary says why it is empty:\n{s0}");
     assert!(s0.contains('–'), "no optical column values:\n{s0}");
+    assert!(s0.contains("│fired ") && s0.contains("no optical: not judged"), "the lane, unjudged:\n{s0}");
 
     // Charts: every one but the drift curve (which needs mocap, and says so) draws braille.
     for _ in 0..4 {
@@ -699,7 +736,7 @@ fn no_color_draws_no_colour_and_keeps_the_meaning() {
         t.export_dir = tmp.path().to_path_buf();
         t.core.open(load::Request::Path(dir.clone()));
         t.core.wait_for_background();
-        let mut term = Terminal::new(TestBackend::new(120, 40)).unwrap();
+        let mut term = Terminal::new(TestBackend::new(160, 50)).unwrap();
         let mut count = 0;
         let mut look = |t: &mut Tui, term: &mut Terminal<TestBackend>, code: KeyCode, what: &str| {
             let s = press(t, term, code);
@@ -762,4 +799,125 @@ fn no_color_draws_no_colour_and_keeps_the_meaning() {
         screens.push(count);
     }
     assert_eq!(screens[0], 0);
+}
+
+/// The feedback lane under the FPA chart (issue 17) at 200×60 on P02's toe-out trial (mocap loaded): per
+/// stride, under its point of the plot, the cue (▲ toe out more, ▼ toe in more, · in band, ⊘ gated) and
+/// the verdict against the optical FPA (✓ right, ✗ wrong, ○ missed), and the counts: each glyph count
+/// and each number on the summary line equals the core's lane (`workbench::feedback::feedback_lane`, the
+/// library's rule; the terminal has no copy of it), for three bands. The selected stride's cell is in
+/// reverse video in the column of its `█` in the plot. At 80×24 the lane keeps one row and the summary.
+#[test]
+fn the_feedback_lane_under_the_fpa_chart() {
+    use fpalab::stream::feedback::Verdict;
+    use fpalab::workbench::feedback::{feedback_lane, FeedbackSetting, LaneCue};
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = sessioncommon::session_copy(tmp.path(), "P02");
+    let mut t = Tui::new(Core::default());
+    t.no_color = true;
+    t.core.open(load::Request::Path(dir));
+    t.core.wait_for_background();
+    assert!(t.core.state.dataset.as_ref().unwrap().reference.is_some(), "P02 TO has mocap");
+    let mut term = Terminal::new(TestBackend::new(200, 60)).unwrap();
+    let cell = |term: &Terminal<TestBackend>, x: u16, y: u16| term.backend().buffer()[(x, y)].clone();
+    // The lane's row labelled `label` in the chart pane: its glyphs (column, symbol, reversed).
+    let row = |t: &Tui, term: &Terminal<TestBackend>, label: &str| -> Vec<(u16, String, bool)> {
+        let a = t.areas.chart;
+        let y = (a.y + 1..a.bottom() - 1)
+            .find(|&y| (0..3).map(|i| cell(term, a.x + 1 + i, y).symbol().to_string()).collect::<String>() == label)
+            .unwrap_or_else(|| panic!("no `{label}` row in the chart pane:\n{}", screen(term)));
+        (a.x + 4..a.right() - 1)
+            .map(|x| (x, cell(term, x, y)))
+            .filter(|(_, c)| c.symbol() != " ")
+            .map(|(x, c)| (x, c.symbol().to_string(), c.modifier.contains(ratatui::style::Modifier::REVERSED)))
+            .collect()
+    };
+    let mut seen = std::collections::HashMap::new();
+    // Below, around and above P02's toe-out FPA (about 30°, trajectory within 1° of optical).
+    for band in [[10.0, 20.0], [35.0, 45.0], [29.0, 30.0]] {
+        t.send(fpalab::workbench::state::Command::SetFeedback(FeedbackSetting {
+            band_deg: band,
+            ..Default::default()
+        }));
+        let s = press(&mut t, &mut term, KeyCode::Char('1'));
+        assert_eq!(t.chart, ChartKind::Fpa);
+        let lane = feedback_lane(&t.core.state).expect("a lane");
+        assert!(lane.judged);
+        let count =
+            |f: &dyn Fn(&fpalab::workbench::feedback::LaneStride) -> bool| lane.strides.iter().filter(|l| f(l)).count();
+        let cues = row(&t, &term, "cue");
+        let verdicts = row(&t, &term, "opt");
+        let drawn = |r: &[(u16, String, bool)], g: &str| r.iter().filter(|c| c.1 == g).count();
+        for (g, c) in
+            [("▲", LaneCue::ToeOutMore), ("▼", LaneCue::ToeInMore), ("·", LaneCue::None), ("⊘", LaneCue::Gated)]
+        {
+            assert_eq!(drawn(&cues, g), count(&|l| l.cue == c), "{band:?} `{g}`:\n{s}");
+            *seen.entry(g).or_insert(0) += drawn(&cues, g);
+        }
+        for (g, v) in [("✓", Verdict::Right), ("✗", Verdict::Wrong), ("○", Verdict::Missed)] {
+            assert_eq!(drawn(&verdicts, g), count(&|l| l.verdict == Some(v)), "{band:?} `{g}`:\n{s}");
+            *seen.entry(g).or_insert(0) += drawn(&verdicts, g);
+        }
+        let sm = &lane.summary;
+        let line = s.lines().find(|l| l.contains("feedback: fired")).expect("the summary line");
+        for piece in [
+            format!("fired {}/{}", sm.fired, sm.given),
+            format!("wrong {}/{}", sm.wrong, sm.fired_compared),
+            format!("gated {}", sm.gated),
+            format!("missed {}", sm.missed),
+            format!("{}–{}° mean:3 traj", band[0], band[1]),
+        ] {
+            assert!(line.contains(&piece), "`{piece}` in `{line}`");
+        }
+        // Under the plot: right of the y axis (the `└` of the x axis), inside the pane.
+        let a = t.areas.chart;
+        let corner =
+            (a.x..a.right()).find_map(|x| (a.y..a.bottom()).find(|&y| cell(&term, x, y).symbol() == "└").map(|_| x));
+        let corner = corner.expect("the x axis corner");
+        assert!(cues.iter().all(|c| c.0 > corner && c.0 < a.right() - 1), "{s}");
+    }
+    for g in ["▲", "▼", "·", "⊘", "✓", "✗", "○"] {
+        assert!(seen[g] > 0, "the three bands draw every glyph: {seen:?}");
+    }
+
+    // Each selected stride in turn: reverse video in the lane, in the column of its █ in the plot.
+    let lane = feedback_lane(&t.core.state).unwrap();
+    let e = t.core.state.results.estimate.clone().unwrap();
+    let ks: Vec<usize> = lane
+        .strides
+        .iter()
+        .filter(|l| l.cue != LaneCue::NoFpa)
+        .filter_map(|l| l.stride)
+        .filter(|&k| e.strides[k].fpa_pdp_deg.is_some())
+        .collect();
+    assert!(ks.len() > 20, "{}", ks.len());
+    let (n_ks, mut compared) = (ks.len(), 0);
+    for k in ks {
+        t.send(fpalab::workbench::state::Command::Select(Some(k)));
+        term.draw(|f| draw::draw(&mut t, f)).unwrap();
+        let s = screen(&term);
+        let cues = row(&t, &term, "cue");
+        let sel: Vec<u16> = cues.iter().filter(|c| c.2).map(|c| c.0).collect();
+        assert_eq!(sel.len(), 1, "stride {k}: one reversed cell: {cues:?}");
+        let a = t.areas.chart;
+        let block: Vec<u16> = (a.y + 1..a.bottom() - 1)
+            .filter(|&y| !s.lines().nth(y as usize).unwrap_or("").contains("selected"))
+            .flat_map(|y| (a.x + 1..a.right() - 1).map(move |x| (x, y)))
+            .filter(|&(x, y)| cell(&term, x, y).symbol() == "█")
+            .map(|(x, _)| x)
+            .collect();
+        if block.is_empty() {
+            continue; // under the legend box (drawn over the plot's top right)
+        }
+        compared += 1;
+        assert_eq!(block, sel, "stride {k}: its █ and its lane cell share a column:\n{s}");
+    }
+    assert!(compared * 5 >= n_ks * 4, "{compared} of {n_ks} strides compared");
+
+    // 80×24: the cue row (verdicts replacing the cues they judge) and the summary line.
+    let mut small = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    let s = press(&mut t, &mut small, KeyCode::Char('1'));
+    assert!(s.contains("│cue ") && s.contains("│fired ") && s.contains(" vs optical"), "{s}");
+    assert!(!s.contains("│opt "), "{s}");
+    assert!(KEYS.iter().any(|(k, what)| *k == "f F g t" && what.contains("feedback lane")));
 }

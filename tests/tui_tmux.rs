@@ -167,6 +167,7 @@ fn fpalab_tui_in_tmux() {
     assert!(n0 > 20, "{s0}");
     assert!(s0.contains("P02 TO") && s0.contains("P03 TO"), "both sessions' trials:\n{s0}");
     assert!(s0.contains("RMSE°") && s0.contains("session"), "the summary with the session rows:\n{s0}");
+    assert!(s0.contains("│cue ") && s0.contains("fired ") && s0.contains(" vs optical"), "the feedback lane:\n{s0}");
     tmux.assert_app_terminal();
 
     // Every chart in turn.

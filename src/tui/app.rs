@@ -2,6 +2,7 @@
 //! [`crate::workbench::state::Command`]s. Everything else is the shared [`Core`].
 
 use crate::params::{ParamSpec, PARAMS, PRESETS};
+use crate::workbench::feedback::FeedbackSetting;
 use crate::workbench::figure::Frame3d;
 use crate::workbench::state::{self, Command, Message, Source, View};
 use crate::workbench::{derived, load, param_edit, Core};
@@ -20,10 +21,10 @@ pub const KEYS: &[(&str, &str)] = &[
     ("n / p", "next / previous stride"),
     ("1 … 8", "strides pane: sort by that column (again: reverse)"),
     ("w", "jump to the worst stride (largest |IMU − optical|)"),
-    ("c", "next chart: FPA per stride, signals, drift, selected stride"),
+    ("c", "next chart: FPA + feedback lane, signals, drift, stride"),
     ("+ / -", "signals chart: zoom the time window in / out"),
-    ("x", "exclude the stride with a note / un-exclude (review.toml)"),
-    ("R", "read review.toml again from disk"),
+    ("x / R", "exclude the stride with a note / un-exclude; R: reload review"),
+    ("f F g t", "feedback lane: band (f), rule (F), gating (g), method (t)"),
     ("d / D", "reset the selected / every parameter to its default"),
     ("P", "parameter set heijs2023 | tan2021 | fpalab (menu)"),
     ("a / u / r", "pin the current parameters as A / unpin A / restore A"),
@@ -131,6 +132,43 @@ pub enum Input {
     Note { stride: usize, text: String },
     /// A path: what it is for.
     Path { purpose: PathPurpose, text: String },
+    /// The feedback lane's target band, `low:high` in degrees.
+    Band { text: String },
+    /// The feedback lane's rule, `last` or `mean:N`.
+    Rule { text: String },
+}
+
+impl Input {
+    /// The text typed so far.
+    pub fn text(&self) -> &str {
+        match self {
+            Input::Param { text, .. }
+            | Input::Note { text, .. }
+            | Input::Path { text, .. }
+            | Input::Band { text }
+            | Input::Rule { text } => text,
+        }
+    }
+}
+
+/// The feedback band as typed: `low:high` (also `low high`, `low,high` or `low–high`), degrees.
+pub fn parse_band(text: &str) -> Result<[f64; 2], String> {
+    let t = text.replace(['–', ','], ":");
+    let parts: Vec<&str> =
+        if t.contains(':') { t.split(':').map(str::trim).collect() } else { t.split_whitespace().collect() };
+    let num = |x: &str| x.parse::<f64>().map_err(|_| format!("feedback band: `{x}` is not a number of degrees"));
+    match parts.as_slice() {
+        [lo, hi] => Ok([num(lo)?, num(hi)?]),
+        _ => Err(format!("feedback band: type low:high in degrees (e.g. 10:20), got `{text}`")),
+    }
+}
+
+/// The feedback rule as [`parse`](std::str::FromStr) reads it back: `last` or `mean:N`.
+pub fn rule_text(r: crate::stream::feedback::FeedbackRule) -> String {
+    match r {
+        crate::stream::feedback::FeedbackRule::LastStride => "last".into(),
+        crate::stream::feedback::FeedbackRule::MeanOfLast(n) => format!("mean:{n}"),
+    }
 }
 
 /// What a typed path is for.
@@ -506,6 +544,21 @@ impl Tui {
             KeyCode::Char('+') | KeyCode::Char('=') => self.window_s = (self.window_s / 2.0).max(1.0),
             KeyCode::Char('-') => self.window_s = (self.window_s * 2.0).min(3600.0),
             KeyCode::Char('x') => self.toggle_exclusion(),
+            KeyCode::Char('f') => {
+                let [lo, hi] = self.core.state.feedback.band_deg;
+                self.input = Some(Input::Band { text: format!("{lo}:{hi}") });
+            }
+            KeyCode::Char('F') => self.input = Some(Input::Rule { text: rule_text(self.core.state.feedback.rule) }),
+            KeyCode::Char('g') => {
+                let mut f = self.core.state.feedback;
+                f.gating = !f.gating;
+                self.send(Command::SetFeedback(f));
+            }
+            KeyCode::Char('t') => {
+                let mut f = self.core.state.feedback;
+                f.trajectory = !f.trajectory;
+                self.send(Command::SetFeedback(f));
+            }
             KeyCode::Char('R') => self.send(Command::ReloadReview),
             KeyCode::Char('d') => self.reset_param(),
             KeyCode::Char('D') => self.send(Command::ResetAllParams),
@@ -554,7 +607,11 @@ impl Tui {
 
     fn key_input(&mut self, mut input: Input, k: KeyEvent) {
         let text = match &mut input {
-            Input::Param { text, .. } | Input::Note { text, .. } | Input::Path { text, .. } => text,
+            Input::Param { text, .. }
+            | Input::Note { text, .. }
+            | Input::Path { text, .. }
+            | Input::Band { text }
+            | Input::Rule { text } => text,
         };
         match k.code {
             KeyCode::Esc => return, // cancelled: the field is dropped
@@ -573,6 +630,18 @@ impl Tui {
                         self.send(Command::MarkExcluded { stride, note: text.trim().to_string() })
                     }
                     Input::Path { purpose, text } => self.finish_path(purpose, &text),
+                    Input::Band { text } => match parse_band(&text) {
+                        Ok(band_deg) => {
+                            self.send(Command::SetFeedback(FeedbackSetting { band_deg, ..self.core.state.feedback }))
+                        }
+                        Err(e) => self.send(Command::Notify(Message::error(e))),
+                    },
+                    Input::Rule { text } => match text.trim().parse::<crate::stream::feedback::FeedbackRule>() {
+                        Ok(rule) => {
+                            self.send(Command::SetFeedback(FeedbackSetting { rule, ..self.core.state.feedback }))
+                        }
+                        Err(e) => self.send(Command::Notify(Message::error(e))),
+                    },
                 }
                 return;
             }

@@ -2,7 +2,9 @@
 //! pane rectangles and scroll offsets the mouse and the lists need).
 
 use super::app::{param_rows, trials, ChartKind, Column, Focus, Input, Tui, KEYS};
+use crate::stream::feedback::Verdict;
 use crate::validate::summary::SummaryRow;
+use crate::workbench::feedback::{self, FeedbackLane, LaneCue, LaneStride};
 use crate::workbench::{decimate, derived, param_edit, state};
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
@@ -425,11 +427,20 @@ fn draw_chart(t: &mut Tui, f: &mut Frame, a: Rect) {
                     .style(Style::default().add_modifier(Modifier::BOLD))
                     .data(&sel),
             );
+            // The feedback lane under the plot, on the same time axis.
+            let lane = feedback::feedback_lane(s);
+            let lane_h = lane.as_ref().map_or(0, |l| lane_height(l, inner.height));
+            let [plot, lane_area] = Layout::vertical([Constraint::Min(3), Constraint::Length(lane_h)]).areas(inner);
+            let (xl, yl) = (labels(xb, 0), labels(yb, 1));
+            let cols = plot_columns(plot, &yl, &xl);
             let chart = Chart::new(ds)
-                .x_axis(Axis::default().title("time s").bounds(xb).labels(labels(xb, 0)))
-                .y_axis(Axis::default().title("FPA °").bounds(yb).labels(labels(yb, 1)))
+                .x_axis(Axis::default().title("time s").bounds(xb).labels(xl))
+                .y_axis(Axis::default().title("FPA °").bounds(yb).labels(yl))
                 .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)));
-            f.render_widget(chart, inner);
+            f.render_widget(chart, plot);
+            if let Some(lane) = &lane {
+                draw_lane(t, f, lane_area, lane, cols, xb);
+            }
         }
         ChartKind::Signals => draw_signals(t, f, inner, &e),
         ChartKind::Drift => {
@@ -537,6 +548,165 @@ fn draw_chart(t: &mut Tui, f: &mut Frame, a: Rect) {
             .y_axis(Axis::default().title("m/s²").bounds(yb).labels(labels(yb, 1)));
             f.render_widget(chart, ch);
         }
+    }
+}
+
+/// The plot columns (first, count) of a ratatui `Chart` drawn into `area` with these axis labels, as its
+/// layout places them: the y labels and the part of the first x label left of the axis share a margin of
+/// at most a third of the width, then the y axis line. A row drawn under the chart lines up with it.
+fn plot_columns(area: Rect, y_labels: &[Line], x_labels: &[Line]) -> (u16, u16) {
+    let yw = y_labels.iter().map(Line::width).max().unwrap_or(0) as u16;
+    let xw = x_labels.first().map_or(0, |l| (l.width() as u16).saturating_sub(1));
+    let x = area.x + yw.max(xw).min(area.width / 3) + 1;
+    (x, area.right().saturating_sub(x))
+}
+
+/// Rows of the feedback lane in a chart pane `h` rows high: none below 6; the cue row and the summary
+/// line; from 12 rows a row of verdicts against the optical FPA (when there is one) and the glyph legend.
+fn lane_height(lane: &FeedbackLane, h: u16) -> u16 {
+    match h {
+        0..=5 => 0,
+        6..=11 => 2,
+        _ => 3 + u16::from(lane.judged),
+    }
+}
+
+/// What one lane row shows of a stride.
+#[derive(Clone, Copy, PartialEq)]
+enum LaneRow {
+    /// The cue: ▲ toe out more, ▼ toe in more, · in band, ⊘ gated (blank: no FPA).
+    Cue,
+    /// Against the optical FPA: ✓ right, ✗ wrong, ○ missed.
+    Verdict,
+    /// One row for both (small panes): ✗ and ○ replace the cue they judge.
+    Both,
+}
+
+/// The glyph of stride `l` in row `row`, with its rank (the highest-ranked stride of a column is drawn).
+fn lane_glyph(l: &LaneStride, row: LaneRow) -> Option<(&'static str, u8)> {
+    let cue = || match l.cue {
+        LaneCue::ToeOutMore => Some(("▲", 3)),
+        LaneCue::ToeInMore => Some(("▼", 3)),
+        LaneCue::None => Some(("·", 2)),
+        LaneCue::Gated => Some(("⊘", 1)),
+        LaneCue::NoFpa => None,
+    };
+    let verdict = || match l.verdict? {
+        Verdict::Wrong => Some(("✗", 6)),
+        Verdict::Missed => Some(("○", 5)),
+        Verdict::Right => Some(("✓", 4)),
+    };
+    match row {
+        LaneRow::Cue => cue(),
+        LaneRow::Verdict => verdict(),
+        LaneRow::Both => verdict().filter(|v| v.1 > 4).or_else(cue),
+    }
+}
+
+/// The feedback lane (issue 17): per stride under its point of the FPA plot, what a device running the
+/// streaming estimator would have cued (by [`feedback::feedback_lane`], the library's rule), the verdict
+/// against the optical FPA when the trial has one, and the counts; the selected stride in reverse video.
+fn draw_lane(t: &Tui, f: &mut Frame, a: Rect, lane: &FeedbackLane, (x0, w): (u16, u16), xb: [f64; 2]) {
+    if a.height == 0 || w == 0 {
+        return;
+    }
+    let rows: Vec<(LaneRow, &str)> = match a.height {
+        2 => vec![(LaneRow::Both, "cue")],
+        _ if lane.judged => vec![(LaneRow::Cue, "cue"), (LaneRow::Verdict, "opt")],
+        _ => vec![(LaneRow::Cue, "cue")],
+    };
+    let col = |ts: f64| -> Option<u16> {
+        let u = (ts - xb[0]) / (xb[1] - xb[0]);
+        (0.0..=1.0).contains(&u).then(|| x0 + (u * f64::from(w - 1)).round() as u16)
+    };
+    let selected = t.core.state.selected;
+    for (i, (row, label)) in rows.iter().enumerate() {
+        let y = a.y + i as u16;
+        let margin = x0.saturating_sub(a.x + 1);
+        if margin as usize >= label.chars().count() {
+            f.render_widget(Paragraph::new(*label), Rect::new(a.x, y, margin, 1));
+        }
+        // Per column: the glyph, its rank, whether it is (or covers) the selected stride.
+        let mut best: Vec<Option<(&str, u8, bool)>> = vec![None; w as usize];
+        for l in &lane.strides {
+            let (Some((g, rank)), Some(x)) = (lane_glyph(l, *row), col(0.5 * (l.t_start_s + l.t_end_s))) else {
+                continue;
+            };
+            let slot = &mut best[(x - x0) as usize];
+            let sel = selected.is_some() && l.stride == selected;
+            if slot.is_none_or(|b| rank >= b.1 || sel) {
+                *slot = Some((g, rank, sel || slot.is_some_and(|b| b.2)));
+            }
+        }
+        let buf = f.buffer_mut();
+        for (k, b) in best.iter().enumerate() {
+            let Some((g, rank, sel)) = *b else { continue };
+            let colour = match rank {
+                6 => THRESHOLD,
+                5 | 3 => Color::Yellow,
+                4 => OPTICAL,
+                _ => Color::Reset,
+            };
+            let mut st = if colour == Color::Reset { Style::default() } else { t.fg(colour) };
+            if sel {
+                st = st.add_modifier(Modifier::REVERSED);
+            }
+            buf[(x0 + k as u16, y)].set_symbol(g).set_style(st);
+        }
+    }
+    let sm = &lane.summary;
+    let pct = |p: Option<f64>| p.map_or("–".into(), |p| format!("{p:.0}%"));
+    let set = &lane.setting;
+    let setting = format!(
+        "{}–{}° {} {}{}",
+        set.band_deg[0],
+        set.band_deg[1],
+        super::app::rule_text(set.rule),
+        if set.trajectory { "traj" } else { "PDP" },
+        if set.gating { "" } else { " no gating" }
+    );
+    // The pieces by importance (the rank); as many as fit, shown in reading order.
+    let mut pieces: Vec<(usize, String)> = vec![
+        (2, "feedback:".into()),
+        (0, format!("fired {}/{} ({})", sm.fired, sm.given, pct(sm.fired_pct()))),
+        (
+            1,
+            if lane.judged {
+                format!("wrong {}/{} ({}) vs optical", sm.wrong, sm.fired_compared, pct(sm.wrong_pct()))
+            } else {
+                "no optical: not judged".into()
+            },
+        ),
+        (3, setting),
+        (4, format!("gated {}", sm.gated)),
+    ];
+    if lane.judged {
+        pieces.push((5, format!("missed {}", sm.missed)));
+    }
+    if lane.lost > 0 {
+        pieces.push((6, format!("{} lost by the stream", lane.lost)));
+    }
+    let mut by_rank: Vec<&(usize, String)> = pieces.iter().collect();
+    by_rank.sort_by_key(|p| p.0);
+    let mut keep = [false; 7];
+    let mut used = 0;
+    for (rank, text) in by_rank {
+        let n = text.chars().count() + if used == 0 { 0 } else { 3 };
+        if used + n <= a.width as usize {
+            used += n;
+            keep[*rank] = true;
+        }
+    }
+    let text: Vec<&str> = pieces.iter().filter(|(r, _)| keep[*r]).map(|(_, s)| s.as_str()).collect();
+    let line = text.join(" · ").replacen("feedback: · ", "feedback: ", 1);
+    f.render_widget(Paragraph::new(line), Rect::new(a.x, a.y + rows.len() as u16, a.width, 1));
+    if a.height as usize > rows.len() + 1 {
+        let legend = "▲ toe out more ▼ toe in more · in band ⊘ gated │ vs optical: ✓ right ✗ wrong ○ missed";
+        let legend = if lane.judged { legend } else { "▲ toe out more ▼ toe in more · in band ⊘ gated" };
+        f.render_widget(
+            Paragraph::new(legend).style(Style::default().add_modifier(Modifier::DIM)),
+            Rect::new(a.x, a.y + rows.len() as u16 + 1, a.width, 1),
+        );
     }
 }
 
@@ -694,6 +864,8 @@ fn draw_message(t: &Tui, f: &mut Frame, a: Rect) {
             Input::Param { key, text } => (format!("{key} ="), text.clone()),
             Input::Note { stride, text } => (format!("exclude stride {stride}, note:"), text.clone()),
             Input::Path { purpose, text } => (format!("{}:", purpose.prompt()), text.clone()),
+            Input::Band { text } => ("feedback band, low:high ° (toe-out +):".to_string(), text.clone()),
+            Input::Rule { text } => ("feedback rule, last or mean:N:".to_string(), text.clone()),
         };
         let line = Line::from(vec![
             Span::styled(format!(" {prompt} "), Style::default().add_modifier(Modifier::BOLD)),

@@ -323,3 +323,44 @@ fn a_dot_server_file_with_two_sensors_asks_which_and_switches() {
     assert_eq!(s.imu_sensors.len(), 2);
     assert!(s.dataset.as_ref().unwrap().signals.time_s.len() >= 120);
 }
+
+/// #12 item 12, small windows: at 1100 × 700 the drift view's trend lines wrap inside the window (a grid of
+/// three condition segments ran past the right edge and pushed the plot out with it), and in the all-views
+/// grid the step inspector's "next" button lies inside its cell and works.
+#[test]
+fn at_1100_by_700_the_drift_trends_and_the_inspector_buttons_stay_inside() {
+    let app = p01("10MIN");
+    let n = state::stride_count(&app.core.state);
+    let mut h = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1100.0, 700.0))
+        .build_ui_state(|ui, app: &mut Workbench| app.ui(ui), app);
+    guicommon::settle(&mut h);
+    view(&mut h, View::Drift);
+    let window = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1100.0, 700.0));
+    let trends: Vec<_> = h.query_all_by_label_contains(" s: ").collect();
+    assert!(trends.len() >= 6, "three segments × two methods: {} trend labels", trends.len());
+    for t in &trends {
+        assert!(
+            window.contains_rect(t.rect()),
+            "{:?} at {:?} runs off the window",
+            t.accesskit_node().label(),
+            t.rect()
+        );
+    }
+    drop(trends);
+    h.state_mut().send(Command::SetDashboard(true));
+    guicommon::settle(&mut h);
+    let next = h.get_by_label("next >");
+    // The cell's title (below the tab of the same name).
+    let cell =
+        h.query_all_by_label("Step inspector").map(|n| n.rect()).max_by(|a, b| a.top().total_cmp(&b.top())).unwrap();
+    let r = next.rect();
+    assert!(window.contains_rect(r), "next at {r:?}");
+    // In the inspector's cell: right of its title's left edge, within the grid's last column.
+    assert!(r.left() >= cell.left() && r.right() <= 1100.0, "next at {r:?}, cell title at {cell:?}");
+    h.get_by_label(&format!("0 / {n}"));
+    next.click();
+    guicommon::settle(&mut h);
+    assert_eq!(h.state().core.state.selected, Some(1));
+    h.get_by_label(&format!("1 / {n}"));
+}

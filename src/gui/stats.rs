@@ -254,13 +254,16 @@ pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
             .collect();
         ui.weak(format!("{} trend lines (hover for slopes)", text.len())).on_hover_text(text.join("\n"));
     } else {
-        egui::Grid::new("drift_trends").num_columns(4).spacing([16.0, 2.0]).show(ui, |ui| {
-            for (set, d, _) in &sets {
-                for m in crate::validate::summary::METHODS {
-                    let mine: Vec<_> = d.trends.iter().filter(|t| t.method == m).collect();
-                    if mine.is_empty() {
-                        continue;
-                    }
+        // One wrapped row per set and method: never wider than the view (a grid of three segments ran
+        // past the right edge of a 1100 px window and pushed the plot out with it).
+        for (set, d, _) in &sets {
+            for m in crate::validate::summary::METHODS {
+                let mine: Vec<_> = d.trends.iter().filter(|t| t.method == m).collect();
+                if mine.is_empty() {
+                    continue;
+                }
+                ui.horizontal_wrapped(|ui| {
+                    ui.spacing_mut().item_spacing.x = 16.0;
                     ui.strong(format!("{set}{} trend", method_label(m)));
                     for t in mine {
                         ui.label(format!(
@@ -273,10 +276,9 @@ pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
                             t.n_bins
                         ));
                     }
-                    ui.end_row();
-                }
+                });
             }
-        });
+        }
         ui.weak(format!(
             "bins of {bin} s by stride start; a trend line per condition segment of ≥ {} bins",
             derived::MIN_TREND_BINS
@@ -291,9 +293,10 @@ pub fn drift_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         ui.weak("condition changes: none found yet (they come from the validation: mocap events or the optical FPA)");
     }
     let changes = s.condition_changes_s.clone();
-    views::legend_if_room(Plot::new("drift"), ui)
-        .x_axis_label("time (s)")
-        .y_axis_label("RMSE IMU − optical (deg)")
+    // The shared axes: x ticks on the 1-2-5 ladder from 30 px apart (egui_plot's own left a cell of the
+    // all-views grid with the single "0" tick), the short y label when the long one is taller than the plot.
+    let h = ui.available_height();
+    views::axes(views::legend_if_room(Plot::new("drift"), ui), "time (s)", "RMSE IMU − optical (deg)", "RMSE (deg)", h)
         .show(ui, |pu| {
             for (set, d, is_a) in &sets {
                 for (m, c) in [

@@ -38,11 +38,28 @@ fn legend_if(plot: Plot<'_>, show: bool) -> Plot<'_> {
 pub fn axes<'a>(plot: Plot<'a>, x: &str, y: &str, y_short: &str, height: f32) -> Plot<'a> {
     // ~7 px per character of the default 14 px proportional font.
     let y = if text_fits(y, height) { y } else { y_short };
-    plot.custom_x_axes(vec![egui_plot::AxisHints::new_x().label_spacing(30.0..=50.0)])
+    plot.custom_x_axes(vec![egui_plot::AxisHints::new_x()
+        .label_spacing(30.0..=50.0)
+        .formatter(|m, _| tick_label(m.value, m.step_size))])
         .x_grid_spacer(egui_plot::uniform_grid_spacer(steps_125))
+        // y likewise, labels from 18 px apart: egui_plot's powers of ten left a 100 px FPA plot of −25…35°
+        // with the "0" tick alone (10° steps are 17 px there, the next, 100°, is off the plot).
+        .custom_y_axes(vec![egui_plot::AxisHints::new_y()
+            .label_spacing(16.0..=22.0)
+            .formatter(|m, _| tick_label(m.value, m.step_size))])
+        .y_grid_spacer(egui_plot::uniform_grid_spacer(steps_125_y))
         .x_axis_label(x.to_string())
         .y_axis_label(y.to_string())
         .y_axis_min_width(48.0)
+}
+
+/// A tick label with as many decimals as its grid step needs: 0.5 → "0.5", 0.05 → "0.05", 2 → "2".
+/// egui_plot's default rounds the step's decimals (0.5 → 0 decimals), which on the 1-2-5 ladder of
+/// [`steps_125`] printed 0, 0, 1, 1, 2, 2 for ticks 0.5 s apart.
+pub fn tick_label(value: f64, step: f64) -> String {
+    let decimals = if step.is_finite() && step > 0.0 { (-step.log10() - 1e-9).ceil().max(0.0) as usize } else { 0 };
+    let v = if value.abs() < step.abs() * 1e-6 { 0.0 } else { value };
+    format!("{v:.decimals$}")
 }
 
 /// The smallest of 1, 2, 5 × 10ⁿ that is ≥ `x` (> 0).
@@ -57,8 +74,18 @@ pub fn nice_ge(x: f64) -> f64 {
 /// Grid steps on a 1-2-5 ladder: the finest ≥ 8 px apart (egui_plot's minimum), the labelled ones ≥ 40 px
 /// (egui_plot's own powers of ten jump from 20 px to 200 px, so a 130 px plot of 60 s got one label).
 fn steps_125(input: egui_plot::GridInput) -> [f64; 3] {
+    steps_125_from(input, 40.0)
+}
+
+/// The y axis's: labelled steps from 18 px apart (a label is one line high, not a number wide).
+fn steps_125_y(input: egui_plot::GridInput) -> [f64; 3] {
+    steps_125_from(input, 18.0)
+}
+
+/// The finest step ≥ 8 px (`base_step_size`), one ≥ `label_px`, and one 4 × that.
+fn steps_125_from(input: egui_plot::GridInput, label_px: f64) -> [f64; 3] {
     let s0 = nice_ge(input.base_step_size);
-    let s1 = nice_ge(input.base_step_size * 5.0);
+    let s1 = nice_ge(input.base_step_size * label_px / 8.0);
     let s2 = nice_ge(s1 * 4.0);
     [s0, s1, s2]
 }
@@ -107,9 +134,21 @@ pub fn compare_bar_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     });
 }
 
-/// Id linking the x axes and cursors of every time plot.
-fn time_link() -> egui::Id {
-    egui::Id::unique("fpalab_time_axis")
+/// Id linking the x axes and cursors of every time plot of what is open. It names the recording, so the
+/// plots of another trial start on that trial's whole time range (with one id for all, opening the 10-minute
+/// trial after a 60 s one kept showing 0–65 s: egui remembers a plot's bounds by its id).
+pub fn time_link(s: &AppState) -> egui::Id {
+    egui::Id::unique(("fpalab_time_axis", data_key(s)))
+}
+
+/// What is open, as a key for plot ids: the recording's path, its label (trial, sensor) and its length.
+pub fn data_key(s: &AppState) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    if let Some(d) = &s.dataset {
+        (&d.imu_path, &d.label, d.signals.time_s.len()).hash(&mut h);
+    }
+    h.finish()
 }
 
 /// Shown where a view has nothing to draw, saying why.
@@ -228,11 +267,11 @@ pub fn signals_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     let (t_lo, t_hi) = time_range(t);
     for (k, (name, axis, short, y, lines)) in rows.into_iter().enumerate() {
         let x_label = if k == 2 && !small { "time (s)" } else { "" };
-        let resp = axes(legend_if_room(Plot::new(("signals", k)), ui), x_label, axis, short, h)
+        let resp = axes(legend_if_room(Plot::new(("signals", k, data_key(s))), ui), x_label, axis, short, h)
             .height(h)
             .default_x_bounds(t_lo, t_hi)
-            .link_axis(time_link(), [true, false])
-            .link_cursor(time_link(), [true, false])
+            .link_axis(time_link(s), [true, false])
+            .link_cursor(time_link(s), [true, false])
             .allow_double_click_reset(true)
             .show(ui, |pu| {
                 let (x0, x1, cols) = visible_x(pu, t);
@@ -461,7 +500,7 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     // Both plots start on the same time range (the trial's), so linked they show the same span.
     let (t_lo, t_hi) = time_range(&e.time_s);
     let plot = axes(
-        legend_if_room(Plot::new(("steps_fpa", fit_used)), ui),
+        legend_if_room(Plot::new(("steps_fpa", fit_used, data_key(s))), ui),
         "time (s)",
         "FPA (deg, toe-out +)",
         "FPA (deg)",
@@ -469,8 +508,8 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     )
     .height(h)
     .default_x_bounds(t_lo, t_hi)
-    .link_axis(time_link(), [true, false])
-    .link_cursor(time_link(), [true, false]);
+    .link_axis(time_link(s), [true, false])
+    .link_cursor(time_link(s), [true, false]);
     let resp = with_fit(plot, &upper).show(ui, |pu| {
         draw(pu, &upper, &[("PDP", PDP), ("trajectory", TRAJ), ("optical", OPTICAL)]);
         if a.is_some() {
@@ -489,7 +528,7 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     if has_ref {
         let h2 = ui.available_height() - 4.0;
         let plot = axes(
-            legend_if_room(Plot::new(("steps_diff", fit_used)), ui),
+            legend_if_room(Plot::new(("steps_diff", fit_used, data_key(s))), ui),
             "time (s)",
             "IMU − optical (deg)",
             "diff (deg)",
@@ -497,8 +536,8 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         )
         .height(h2)
         .default_x_bounds(t_lo, t_hi)
-        .link_axis(time_link(), [true, false])
-        .link_cursor(time_link(), [true, false]);
+        .link_axis(time_link(s), [true, false])
+        .link_cursor(time_link(s), [true, false]);
         let resp = with_fit(plot, &lower).show(ui, |pu| {
             pu.hline(HLine::new("", 0.0).color(Color32::GRAY));
             draw(pu, &lower, &[("PDP − optical", PDP), ("trajectory − optical", TRAJ)]);
@@ -571,110 +610,111 @@ pub fn inspector_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     let st = &e.strides[k];
     let Some(tr) = e.traces.stride(k) else { return empty_ui(ui, s) };
     let (opt, exc) = per_stride_reference(s);
-    // Wrapped, so "next" stays reachable in a narrow cell of the all-views grid.
+    let avail = ui.available_size();
+    // Narrow (the all-views grid): the plots one under the other at full width, the numbers below them.
+    let narrow = avail.x < 700.0;
+    // Both buttons first, so "next" is never the one pushed off a narrow cell's edge.
     ui.horizontal_wrapped(|ui| {
         if ui.button("< previous").on_hover_text("left arrow key").clicked() {
             out.push(Command::SelectPrev);
         }
-        ui.strong(format!("stride {} of {}", k, e.strides.len()));
         if ui.button("next >").on_hover_text("right arrow key").clicked() {
             out.push(Command::SelectNext);
         }
+        // Short in a narrow cell, so the row stays one line.
+        let n = e.strides.len();
+        ui.strong(if narrow { format!("{k} / {n}") } else { format!("stride {k} of {n}") });
     });
     let dt = 1.0 / e.rate_hz;
     // Time since the stride's start: short tick labels (0.2, 0.4, …) instead of 523.2, 523.4, … so the
-    // half-width plots get several ticks.
+    // plots get several ticks.
     let tt = |i: usize| i as f64 * dt;
     let comp = |v: &[nalgebra::Vector3<f64>], c: usize| -> Vec<[f64; 2]> {
         v.iter().enumerate().map(|(i, x)| [tt(i), x[c]]).collect()
     };
-    let avail = ui.available_size();
-    // Narrow (the all-views grid): the numbers go below the plots.
-    let narrow = avail.x < 700.0;
     let plot_w = if narrow { avail.x - 4.0 } else { (avail.x - 280.0).max(300.0) };
     let layout =
         if narrow { egui::Layout::top_down(egui::Align::Min) } else { egui::Layout::left_to_right(egui::Align::Min) };
+    let h = if narrow { (avail.y / 3.0).clamp(90.0, 140.0) } else { ((avail.y - 40.0) / 2.0).max(120.0) };
+    let x_label = if narrow { "t (s)" } else { "time in stride (s)" };
+    let acc_ui = |ui: &mut egui::Ui| {
+        let acc = Plot::new(("insp_acc", k));
+        axes(legend_if(acc, !narrow), x_label, "free acc in F (m/s²)", "acc (m/s²)", h).height(h).show(ui, |pu| {
+            pu.line(Line::new("a_x", comp(tr.free_acc_f_mps2, 0)).color(PDP.gamma_multiply(0.4)).width(1.0));
+            pu.line(Line::new("a_y", comp(tr.free_acc_f_mps2, 1)).color(TRAJ.gamma_multiply(0.4)).width(1.0));
+            pu.line(Line::new("a_x smoothed", comp(tr.free_acc_smooth_f_mps2, 0)).color(PDP).width(2.0));
+            pu.line(Line::new("a_y smoothed", comp(tr.free_acc_smooth_f_mps2, 1)).color(TRAJ).width(2.0));
+            if let Some(i) = st.pdp_sample {
+                let t = i.saturating_sub(st.start) as f64 * dt;
+                pu.vline(VLine::new("PDP", t).color(THRESHOLD));
+            }
+        });
+    };
+    let vel_ui = |ui: &mut egui::Ui| {
+        let vel = Plot::new(("insp_vel", k));
+        axes(legend_if(vel, !narrow), x_label, "velocity in F (m/s)", "vel (m/s)", h).height(h).show(ui, |pu| {
+            for (c, name, col) in [(0, "x", PDP), (1, "y", TRAJ), (2, "z", OPTICAL)] {
+                pu.line(
+                    Line::new(format!("v_{name} raw"), comp(tr.vel_raw_f_mps, c))
+                        .color(col)
+                        .style(LineStyle::dashed_loose())
+                        .width(1.0),
+                );
+                pu.line(Line::new(format!("v_{name} corrected"), comp(tr.vel_f_mps, c)).color(col).width(2.0));
+            }
+        });
+    };
     ui.with_layout(layout, |ui| {
         ui.vertical(|ui| {
             ui.set_width(plot_w);
-            let h = if narrow { ((avail.y - 40.0) / 3.0).max(80.0) } else { ((avail.y - 40.0) / 2.0).max(120.0) };
-            ui.columns(2, |cols| {
-                let [c0, c1] = cols else { return };
-                let acc = Plot::new(("insp_acc", k));
-                let x_label = if narrow { "t (s)" } else { "time in stride (s)" };
-                axes(legend_if(acc, !narrow), x_label, "free acc in F (m/s²)", "acc (m/s²)", h).height(h).show(
-                    c0,
-                    |pu| {
-                        pu.line(
-                            Line::new("a_x", comp(tr.free_acc_f_mps2, 0)).color(PDP.gamma_multiply(0.4)).width(1.0),
-                        );
-                        pu.line(
-                            Line::new("a_y", comp(tr.free_acc_f_mps2, 1)).color(TRAJ.gamma_multiply(0.4)).width(1.0),
-                        );
-                        pu.line(Line::new("a_x smoothed", comp(tr.free_acc_smooth_f_mps2, 0)).color(PDP).width(2.0));
-                        pu.line(Line::new("a_y smoothed", comp(tr.free_acc_smooth_f_mps2, 1)).color(TRAJ).width(2.0));
-                        if let Some(i) = st.pdp_sample {
-                            let t = i.saturating_sub(st.start) as f64 * dt;
-                            pu.vline(VLine::new("PDP", t).color(THRESHOLD));
-                        }
-                    },
-                );
-                let vel = Plot::new(("insp_vel", k));
-                axes(legend_if(vel, !narrow), x_label, "velocity in F (m/s)", "vel (m/s)", h).height(h).show(
-                    c1,
-                    |pu| {
-                        for (c, name, col) in [(0, "x", PDP), (1, "y", TRAJ), (2, "z", OPTICAL)] {
-                            pu.line(
-                                Line::new(format!("v_{name} raw"), comp(tr.vel_raw_f_mps, c))
-                                    .color(col)
-                                    .style(LineStyle::dashed_loose())
-                                    .width(1.0),
-                            );
-                            pu.line(
-                                Line::new(format!("v_{name} corrected"), comp(tr.vel_f_mps, c)).color(col).width(2.0),
-                            );
-                        }
-                    },
-                );
-            });
+            if narrow {
+                acc_ui(ui);
+                vel_ui(ui);
+            } else {
+                ui.columns(2, |cols| {
+                    let [c0, c1] = cols else { return };
+                    acc_ui(c0);
+                    vel_ui(c1);
+                });
+            }
             let sgn = e.side.sign();
-            // The legend sits top-left and the plot keeps room above the path for it, so the walking
-            // vector (which ends at the right) never runs under it.
-            let y_max = tr.pos_f_m.iter().map(|p| sgn * p.y).fold(0.0_f64, f64::max);
             let top_plot = Plot::new(("insp_top", k));
             let top_plot = if narrow {
                 top_plot
             } else {
-                top_plot
-                    .legend(Legend::default().follow_insertion_order(true).position(egui_plot::Corner::LeftTop))
-                    .include_y(y_max + 0.25)
+                // The legend sits top-left and the plot keeps room above the path for it (the legend's
+                // height in metres at the plot's scale), so the walking vector (which ends at the right)
+                // never runs under it.
+                top_plot.legend(Legend::default().follow_insertion_order(true).position(egui_plot::Corner::LeftTop))
+            };
+            let pts: Vec<[f64; 2]> = tr.pos_f_m.iter().map(|p| [p.x, sgn * p.y]).collect();
+            let end = st.end_pos_f_m;
+            let len = st.stride_length_m.max(0.3) * 0.5;
+            // egui_plot fits its bounds to lines and points, not to arrows: include the arrows' tips.
+            let pdp_dir = st.pdp_acc_f_mps2.map(|a| {
+                let n = (a.x * a.x + a.y * a.y).sqrt().max(1e-9);
+                [-a.x / n * len, -sgn * a.y / n * len]
+            });
+            let tips: Vec<[f64; 2]> = [[end.x, sgn * end.y], [len, 0.0]].into_iter().chain(pdp_dir).collect();
+            let top_plot = match top_view_room(&pts, &tips, plot_w, h, !narrow) {
+                Some([x0, x1, y0, y1]) => top_plot.include_x(x0).include_x(x1).include_y(y0).include_y(y1),
+                None => top_plot,
             };
             axes(top_plot, "x forward (m)", "toe-out (m)", "toe-out (m)", h).height(h).data_aspect(1.0).show(
                 ui,
                 |pu| {
                     // Top view in F with the lateral axis flipped for a right foot so toe-out is up for both feet.
-                    let pts: Vec<[f64; 2]> = tr.pos_f_m.iter().map(|p| [p.x, sgn * p.y]).collect();
-                    pu.line(Line::new("trajectory", pts).color(PDP).width(2.0));
-                    let end = st.end_pos_f_m;
+                    pu.line(Line::new("trajectory", pts.clone()).color(PDP).width(2.0));
                     pu.arrows(
                         egui_plot::Arrows::new("walking vector", vec![[0.0, 0.0]], vec![[end.x, sgn * end.y]])
                             .color(TRAJ),
                     );
-                    let len = st.stride_length_m.max(0.3) * 0.5;
                     pu.arrows(
                         egui_plot::Arrows::new("foot vector (x of F)", vec![[0.0, 0.0]], vec![[len, 0.0]])
                             .color(Color32::GRAY),
                     );
-                    if let Some(a) = st.pdp_acc_f_mps2 {
-                        let n = (a.x * a.x + a.y * a.y).sqrt().max(1e-9);
-                        pu.arrows(
-                            egui_plot::Arrows::new(
-                                "PDP direction",
-                                vec![[0.0, 0.0]],
-                                vec![[-a.x / n * len, -sgn * a.y / n * len]],
-                            )
-                            .color(OPTICAL),
-                        );
+                    if let Some(tip) = pdp_dir {
+                        pu.arrows(egui_plot::Arrows::new("PDP direction", vec![[0.0, 0.0]], vec![tip]).color(OPTICAL));
                     }
                 },
             );
@@ -711,6 +751,32 @@ pub fn inspector_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
             review_ui(ui, s, k, out);
         });
     });
+}
+
+/// The bounds of the step inspector's top view, m: `[x_min, x_max, y_min, y_max]` holding the trajectory
+/// `pts` (x forward, y toe-out), the origin and the arrows' `tips`; with `legend`, room above the data for
+/// the legend (four rows in the top-left corner). The plot has one scale for both axes
+/// (`data_aspect(1.0)`), set by the width or by the height, so the room in metres is the legend's height
+/// at whichever scale binds. `w_px` × `h_px`: the plot with its axes. `None` when there is nothing to fit.
+pub fn top_view_room(pts: &[[f64; 2]], tips: &[[f64; 2]], w_px: f32, h_px: f32, legend: bool) -> Option<[f64; 4]> {
+    let all = pts.iter().chain(tips).copied().chain([[0.0, 0.0]]);
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for [x, y] in all.filter(|p| p[0].is_finite() && p[1].is_finite()) {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if x1.partial_cmp(&x0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    if !legend {
+        return Some([x0, x1, y0, y1]);
+    }
+    // The data area: the y axis (48 px) and the x axis with its label (~34 px) off the plot's size.
+    let (w, h) = (f64::from(w_px - 48.0).max(50.0), f64::from(h_px - 34.0).max(50.0));
+    // Four legend rows of ~20 px and the frame's margins.
+    let legend_px = (4.0 * 20.0 + 16.0_f64).min(h * 0.6);
+    let (dx, dy) = (x1 - x0, (y1 - y0).max(1e-3));
+    let room = (legend_px * dx / w).max(legend_px * dy / (h - legend_px));
+    Some([x0, x1, y0, y1 + room * 1.1])
 }
 
 /// The reviewer's controls for stride `k` in the step inspector: "Mark excluded…" with a note, or
@@ -813,6 +879,69 @@ mod tests {
         // Nothing within 12 px: no tooltip.
         let far = tr.position_from_point(&PlotPoint::new(50.0, 15.0));
         assert!(nearest_point(&tr, &pts, far, 12.0).is_none());
+    }
+
+    /// The x tick labels a plot prints are all different, for every step of the 1-2-5 ladder from 1 ms to
+    /// 100 s (the inspector's 0.2 / 0.5 s steps printed "0 0 1 1 2 2" with egui_plot's default format).
+    #[test]
+    fn tick_labels_never_repeat() {
+        for e in -3..=2 {
+            for m in [1.0, 2.0, 5.0] {
+                let step = m * 10f64.powi(e);
+                let labels: Vec<String> = (-12..=12).map(|i| tick_label(i as f64 * step, step)).collect();
+                let mut uniq = labels.clone();
+                uniq.dedup();
+                assert_eq!(uniq.len(), labels.len(), "step {step}: {labels:?}");
+                // … and no more decimals than the step has.
+                assert_eq!(tick_label(step, step).parse::<f64>().unwrap(), step, "step {step}");
+            }
+        }
+        assert_eq!(tick_label(0.5, 0.5), "0.5");
+        assert_eq!(tick_label(1.5, 0.5), "1.5");
+        assert_eq!(tick_label(0.15, 0.05), "0.15");
+        assert_eq!(tick_label(120.0, 20.0), "120");
+        assert_eq!(tick_label(-1e-17, 0.1), "0.0");
+        // A small plot gets several labels: a 100 px high FPA plot of −25…35° (egui_plot's powers of ten
+        // labelled only 0) and a 130 px wide plot of 60 s, each step at least its label spacing apart.
+        let labels = |lo: f64, hi: f64, px: f64, y: bool| {
+            let inp = egui_plot::GridInput { bounds: (lo, hi), base_step_size: (hi - lo) * 8.0 / px };
+            let step = if y { steps_125_y(inp)[1] } else { steps_125(inp)[1] };
+            assert!(step * px / (hi - lo) >= if y { 16.0 } else { 30.0 }, "labels {step} apart crowd");
+            ((hi / step).floor() - (lo / step).ceil()) as i64 + 1
+        };
+        assert!(labels(-25.0, 35.0, 100.0, true) >= 3);
+        assert!(labels(0.0, 60.0, 130.0, false) >= 3);
+        assert!(labels(0.0, 1.3, 150.0, false) >= 3);
+        assert!(labels(-0.15, 0.15, 55.0, true) >= 3, "the inspector's acceleration in a grid cell");
+        // The steps the grid spacer gives are on that ladder.
+        let input = |b: f64| egui_plot::GridInput { bounds: (0.0, 3.0), base_step_size: b };
+        for b in [0.003, 0.04, 0.07, 0.2, 0.9] {
+            for s in steps_125(input(b)).into_iter().chain(steps_125_y(input(b))) {
+                let mant = s / 10f64.powf(s.log10().floor());
+                assert!([1.0, 2.0, 5.0].iter().any(|m| (m - mant).abs() < 1e-9), "{s}");
+            }
+        }
+    }
+
+    /// The legend's room above the top view: at the scale the plot will have, the band between the data's
+    /// top and the plot's top is at least the legend's height, whether the width or the height sets the scale.
+    #[test]
+    fn the_top_view_keeps_the_legend_clear_of_the_data() {
+        // A 1.3 m stride with 10 cm toe-out, drawn 900 × 300 px: a wide, flat plot (the height binds).
+        let pts: Vec<[f64; 2]> = (0..=50).map(|i| [i as f64 * 0.026, 0.1 * (i as f64 / 50.0)]).collect();
+        // The PDP direction's tip (−0.2, −0.6) lies outside the path: it is in the bounds too.
+        let tips = [[1.3, 0.1], [0.65, 0.0], [-0.2, -0.6]];
+        assert_eq!(top_view_room(&pts, &tips, 900.0, 300.0, false), Some([-0.2, 1.3, -0.6, 0.1]));
+        for (w, h) in [(900.0_f32, 300.0_f32), (400.0, 420.0), (1200.0, 150.0)] {
+            let [x0, x1, y0, top] = top_view_room(&pts, &tips, w, h, true).unwrap();
+            assert_eq!([x0, x1, y0], [-0.2, 1.3, -0.6]);
+            let (dx, dy) = (x1 - x0, top - y0);
+            let (wd, hd) = (f64::from(w - 48.0), f64::from(h - 34.0));
+            let px_per_m = (wd / dx).min(hd / dy);
+            let band_px = (top - 0.1) * px_per_m;
+            assert!(band_px >= 96.0_f64.min(hd * 0.6) - 1e-6, "{w}×{h}: {band_px:.0} px above the data");
+        }
+        assert!(top_view_room(&[], &[], 900.0, 300.0, true).is_none());
     }
 
     #[test]

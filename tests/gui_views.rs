@@ -364,3 +364,81 @@ fn at_1100_by_700_the_drift_trends_and_the_inspector_buttons_stay_inside() {
     assert_eq!(h.state().core.state.selected, Some(1));
     h.get_by_label(&format!("1 / {n}"));
 }
+
+/// Type `text` into the number field labelled `label` (click, one key event per character, Enter).
+fn type_number(h: &mut egui_kittest::Harness<'_, Workbench>, label: &str, text: &str) {
+    h.get_by_role_and_label(Role::SpinButton, label).click();
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run();
+    for c in text.chars() {
+        h.event(egui::Event::Text(c.to_string()));
+        h.run();
+    }
+    h.key_press(egui::Key::Enter);
+    guicommon::settle(h);
+}
+
+/// #17's feedback lane under the per-step plot: it shows the core's lane (fired of given, wrong of the
+/// judged cues against the demo's truth), and its controls (band, rule, FPA method, gating) change the
+/// setting the core computes it with; an inverted band is refused with a message; the toggle hides it.
+#[test]
+fn the_feedback_lane_shows_the_cores_counts_and_its_controls_change_them() {
+    use fpalab::stream::feedback::FeedbackRule;
+    use fpalab::workbench::feedback::{feedback_lane, FeedbackSetting};
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Demo { duration_s: 90.0 });
+    app.wait_for_background();
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    view(&mut h, View::Steps);
+    let lane = |h: &egui_kittest::Harness<'_, Workbench>| feedback_lane(&h.state().core.state).expect("a lane");
+    let shows = |h: &egui_kittest::Harness<'_, Workbench>| {
+        let l = lane(h);
+        assert!(l.judged, "the demo's truth is its reference");
+        h.get_by_label_contains(&fpalab::gui::feedback::summary_text(&l));
+        l
+    };
+    let l0 = shows(&h);
+    assert_eq!(l0.setting, FeedbackSetting::default());
+    assert!(l0.summary.fired > 0 && l0.summary.fired_compared > 0, "{:?}", l0.summary);
+    h.get_by_label_contains(&format!("fired {} of {} given", l0.summary.fired, l0.summary.given));
+    h.get_by_label_contains(&format!("wrong {} of {} judged", l0.summary.wrong, l0.summary.fired_compared));
+    // A band that holds every FPA: nothing fires.
+    type_number(&mut h, "band", "-60");
+    type_number(&mut h, "to", "60");
+    assert_eq!(h.state().core.state.feedback.band_deg, [-60.0, 60.0]);
+    let l1 = shows(&h);
+    assert_eq!(l1.summary.fired, 0);
+    h.get_by_label_contains(&format!("fired 0 of {} given", l1.summary.given));
+    // An inverted band is refused, with a message; the setting stays.
+    type_number(&mut h, "band", "70");
+    assert_eq!(h.state().core.state.feedback.band_deg, [-60.0, 60.0]);
+    h.get_by_label_contains("the low end must be below the high end");
+    // Rule, method, gating.
+    h.get_by_role_and_label(Role::ComboBox, "rule").click();
+    h.run();
+    h.get_by_label("last stride").click();
+    guicommon::settle(&mut h);
+    assert_eq!(h.state().core.state.feedback.rule, FeedbackRule::LastStride);
+    h.get_by_role_and_label(Role::ComboBox, "FPA method").click();
+    h.run();
+    // The dropdown's entry (the plot legend has a "PDP" too, a check box).
+    h.query_all_by_label("PDP").find(|n| n.accesskit_node().role() != Role::CheckBox).unwrap().click();
+    guicommon::settle(&mut h);
+    assert!(!h.state().core.state.feedback.trajectory);
+    h.get_by_label("gate on turns").click();
+    guicommon::settle(&mut h);
+    assert!(!h.state().core.state.feedback.gating);
+    let l2 = shows(&h);
+    assert_eq!(l2.summary.gated, 0);
+    // Back to the defaults; the toggle hides the controls and keeps the summary.
+    h.get_by_label("defaults").click();
+    guicommon::settle(&mut h);
+    assert_eq!(h.state().core.state.feedback, FeedbackSetting::default());
+    shows(&h);
+    h.get_by_label("Feedback lane").click();
+    guicommon::settle(&mut h);
+    assert!(h.query_by_label("gate on turns").is_none());
+    shows(&h);
+}

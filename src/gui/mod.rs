@@ -7,6 +7,7 @@
 //!
 //! [`Workbench::ui`] draws one frame; the eframe app and the kittest tests both call it.
 
+pub mod feedback;
 pub mod params_ui;
 pub mod path_prompt;
 pub mod stats;

@@ -423,7 +423,11 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         });
     }
     let fit_used = y_fit_ui(ui, small);
-    let h = if has_ref { (ui.available_height() - 10.0) * 0.6 } else { ui.available_height() - 4.0 };
+    // The feedback lane below the plots (not in a small all-views cell), its height kept first.
+    let lane_plot_h = super::feedback::lane_plot_height(ui.available_height());
+    let lane_h = if small { 0.0 } else { super::feedback::lane_height(ui, s, lane_plot_h) };
+    let avail = ui.available_height() - lane_h;
+    let h = if has_ref { (avail - 10.0) * 0.6 } else { avail - 4.0 };
     let mid = |st: &Stride| 0.5 * (st.t_start_s + st.t_end_s);
     let sel = s.selected.and_then(|k| e.strides.get(k).map(|st| (k, st)));
     // The pinned set "A": its clean strides, with their optical match.
@@ -526,7 +530,7 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     });
     hover_and_click(&resp, &upper, &e, &exc, &opt, out);
     if has_ref {
-        let h2 = ui.available_height() - 4.0;
+        let h2 = ui.available_height() - lane_h - 4.0;
         let plot = axes(
             legend_if_room(Plot::new(("steps_diff", fit_used, data_key(s))), ui),
             "time (s)",
@@ -557,6 +561,9 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
             }
         });
         hover_and_click(&resp, &lower, &e, &exc, &opt, out);
+    }
+    if !small {
+        super::feedback::lane_ui(ui, s, lane_plot_h, out);
     }
 }
 

@@ -196,10 +196,19 @@ fn points_keep_their_colour_while_a_new_validation_is_pending() {
     guicommon::settle(&mut h);
     // The walking calibration is not in the validation made before (optical, dynamic, fixture): until the
     // new one arrives the strides keep the reference they had instead of all turning "no optical stride".
+    // #12 item 13: the status bar's items keep their place when "recomputing" appears.
+    let strides_at = |h: &egui_kittest::Harness<'_, Workbench>| {
+        h.get_by_label(&format!("strides: {}", state::stride_count(&h.state().core.state))).rect().left()
+    };
+    let x0 = strides_at(&h);
+    h.get_by_label("up to date");
     let mut p = h.state().core.state.params.clone();
     p.calibration = CalibrationMode::Walking;
     h.state_mut().send(Command::SetParams(p));
     assert!(h.state().core.stats.job.is_some());
+    h.run_steps(2);
+    h.get_by_label("recomputing");
+    assert_eq!(strides_at(&h), x0, "the stride count moved when 'recomputing' appeared");
     let s = &h.state().core.state;
     assert!(s.reference_pending);
     let (_, exc) = derived::per_stride_reference(s);
@@ -335,6 +344,15 @@ fn at_1100_by_700_the_drift_trends_and_the_inspector_buttons_stay_inside() {
         .with_size(egui::vec2(1100.0, 700.0))
         .build_ui_state(|ui, app: &mut Workbench| app.ui(ui), app);
     guicommon::settle(&mut h);
+    // #12 item 6 on a fixed input: most of the 10-minute trial's strides are left out of the statistics
+    // (turns and the walkway), and the banner says how many, with the reasons counted, in a line that fits.
+    let st = &h.state().core.state;
+    let exc = derived::statistics_exclusions(st, st.results.estimate.as_ref().unwrap());
+    let n_excl = exc.iter().filter(|x| !x.is_empty()).count();
+    assert!(2 * n_excl > n, "{n_excl} of {n} left out: the banner's case");
+    let head = format!("{n_excl} of {n} strides are left out of the statistics");
+    assert!(h.get_by_label(&head).rect().right() <= 1100.0);
+    h.get_by_label_contains("turning");
     view(&mut h, View::Drift);
     let window = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1100.0, 700.0));
     let trends: Vec<_> = h.query_all_by_label_contains(" s: ").collect();
@@ -441,4 +459,47 @@ fn the_feedback_lane_shows_the_cores_counts_and_its_controls_change_them() {
     guicommon::settle(&mut h);
     assert!(h.query_by_label("gate on turns").is_none());
     shows(&h);
+}
+
+/// #11 in the workbench: a recording whose sensor axes are not along the foot (the demo walk with the
+/// sensor turned to +X up, +Z lateral, as a DOT in the PC-SDK's orientation) under the fixture calibration
+/// (sensor +x taken as forward) gives a result that cannot be trusted: a banner over the views says so and
+/// names the likely cause and the fix; with the walking calibration (which finds the mount) it goes away.
+#[test]
+fn an_implausible_result_gets_a_banner_naming_the_cause() {
+    use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+    let mut d = fpalab::workbench::load::demo_dataset(60.0);
+    // Columns: the sensor axes in the foot frame F (the demo's sensor is aligned with F).
+    let mount = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[Vector3::z(), Vector3::x(), Vector3::y()]));
+    let r_new_old = mount.inverse(); // S → S'
+    let q = UnitQuaternion::from_rotation_matrix(&mount); // S' → S
+    let mut sig = (*d.signals).clone();
+    sig.acc_s_mps2 = sig.acc_s_mps2.iter().map(|a| r_new_old * a).collect();
+    sig.gyr_s_radps = sig.gyr_s_radps.iter().map(|w| r_new_old * w).collect();
+    sig.quat_ls = sig.quat_ls.iter().map(|ql| ql * q).collect();
+    d.signals = std::sync::Arc::new(sig);
+    let mut app = Workbench::new(Persisted::default());
+    app.core.state.params.calibration = CalibrationMode::Fixture;
+    app.send(Command::TrialLoaded(Box::new(d)));
+    app.wait_for_background();
+    let w: Vec<String> =
+        app.core.state.results.warnings.iter().filter(|w| w.starts_with("plausibility:")).cloned().collect();
+    assert!(w.iter().any(|w| w.contains("sensor's +x")), "{:?}", app.core.state.results.warnings);
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    // Over the views, whichever is shown, with the cause and the remedy in the text.
+    for v in [View::Steps, View::Statistics] {
+        view(&mut h, v);
+        h.get_by_label("Results may not be trusted");
+        h.get_by_label_contains("sensor's +x");
+        h.get_by_label_contains("--calibration walking");
+    }
+    // The walking calibration finds the mount: no warning, no banner.
+    let mut p = h.state().core.state.params.clone();
+    p.calibration = CalibrationMode::Walking;
+    h.state_mut().send(Command::SetParams(p));
+    guicommon::settle(&mut h);
+    let s = &h.state().core.state;
+    assert!(s.results.warnings.iter().all(|w| !w.starts_with("plausibility:")), "{:?}", s.results.warnings);
+    assert!(h.query_by_label("Results may not be trusted").is_none());
 }

@@ -116,6 +116,8 @@ pub fn lane_ui(ui: &mut egui::Ui, s: &AppState, plot_h: f32, out: &mut Vec<Comma
         lane.strides.iter().filter(|l| l.verdict == Some(v)).map(|l| [l.t_s, l.value_deg.unwrap_or(mid)]).collect()
     };
     key_ui(ui, lane.judged);
+    // What is left of the view (the controls and the key wrap to two lines each in a narrow window).
+    let plot_h = plot_h.min(ui.available_height() - 4.0).max(40.0);
     // No plot legend: seven entries would cover the lane's right end; the key above says the same.
     let plot = Plot::new(("feedback_lane", data_key(s)))
         .height(plot_h)

@@ -170,7 +170,8 @@ pub fn empty_ui(ui: &mut egui::Ui, s: &AppState) {
 pub use crate::workbench::derived::{exclusion_counts, exclusion_hint};
 
 /// The banners over the views: the parameters are invalid or the estimator failed (the views then
-/// show the last valid results), and most strides are left out (with the reasons counted).
+/// show the last valid results), the result is implausible (the cause named), and most strides are left
+/// out (with the reasons counted).
 pub fn banners_ui(ui: &mut egui::Ui, s: &AppState) {
     if let Some(err) = &s.results.error {
         let invalid = !super::params_ui::field_errors(&s.params).is_empty();
@@ -183,6 +184,19 @@ pub fn banners_ui(ui: &mut egui::Ui, s: &AppState) {
             None => "No results to show.".to_string(),
         };
         banner(ui, ui.visuals().error_fg_color, head, &format!("{err}. {tail}"));
+    }
+    // The plausibility checks (estimate::plausibility): a result that cannot be trusted, with its likely
+    // cause, over every view (in the status bar's one line they were easy to miss among the other warnings).
+    let implausible: Vec<&str> =
+        s.results.warnings.iter().filter_map(|w| w.strip_prefix("plausibility:")).map(str::trim).collect();
+    if let Some(first) = implausible.first() {
+        let more = match implausible.len() {
+            1 => String::new(),
+            n => format!(" (and {} more: hover)", n - 1),
+        };
+        banner(ui, ui.visuals().warn_fg_color, "Results may not be trusted", &format!("{first}{more}"))
+            .on_hover_text(implausible.join("\n"));
+        ui.add_space(2.0);
     }
     if let Some((head, counts)) = crate::workbench::derived::exclusion_note(s) {
         let hints: Vec<String> =

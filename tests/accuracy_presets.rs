@@ -252,6 +252,7 @@ fn pdp_post_pass_without_correction_is_the_thesis_pdp() {
         lever_s_m: None,
         gravity_mps2: p.trajectory.gravity_mps2,
         heading_change: None,
+        max_pdp_traj_diff_deg: p.plausibility.max_pdp_traj_diff_deg,
     };
     estimate::pdp_corrected::apply(
         &sig,
@@ -400,4 +401,33 @@ fn presets_on_sample_cohort() {
         }
     }
     assert_eq!(checked, bound.len());
+}
+
+/// The `pdp-traj-disagree` flag is decided with the PDP the stride ends up with: the corrected PDP's
+/// post-pass re-decides it (it was the thesis PDP's before). Toe-out walking, where the thesis PDP
+/// overshoots by ≈ 4° and the corrected one does not, with the threshold lowered to 2.5°.
+#[test]
+fn disagree_flag_follows_the_corrected_pdp() {
+    let c = SimConfig { participants: 1, protocol: Protocol::Short, ..cfg(SimErrors::none()) };
+    let s = simulate::simulate_participant(&c, 0);
+    let sig = signals(&s, "TO");
+    let mut flagged = Vec::new();
+    for name in ["heijs2023", "fpalab"] {
+        let mut p = params::preset(name).unwrap();
+        p.calibration = fpalab::params::CalibrationMode::Optical;
+        p.plausibility.max_pdp_traj_diff_deg = 2.5;
+        let e = estimate::run(&sig, &optical(&s), s.participant.side, &p).unwrap();
+        let mut n = 0;
+        for x in &e.strides {
+            let on = x.flags.contains(&estimate::StrideFlag::PdpTrajDisagree);
+            if let (Some(a), Some(b)) = (x.fpa_pdp_deg, x.fpa_traj_deg) {
+                let d = fpalab::estimate::plausibility::angle_diff_deg(a, b).abs();
+                assert_eq!(on, d > 2.5, "{name} stride {}: PDP {a:.2}° trajectory {b:.2}° flag {on}", x.index);
+            }
+            n += usize::from(on);
+        }
+        flagged.push(n);
+    }
+    eprintln!("pdp-traj-disagree at 2.5°: heijs2023 {}, fpalab {}", flagged[0], flagged[1]);
+    assert!(flagged[0] >= 10 && flagged[1] < flagged[0], "flagged strides {flagged:?}");
 }

@@ -55,6 +55,9 @@ pub struct PdpOptions {
     pub gravity_mps2: f64,
     /// The heading-change correction (`pdp.heading_change_correction`); `None` = off.
     pub heading_change: Option<HeadingChange>,
+    /// `plausibility.max_pdp_traj_diff_deg`: the `pdp-traj-disagree` flag is re-decided with the PDP
+    /// this pass gives, degrees.
+    pub max_pdp_traj_diff_deg: f64,
 }
 
 /// What the heading-change correction needs: the foot's x axis in S (for the foot heading at the two
@@ -248,7 +251,7 @@ pub fn apply(
 }
 
 /// The corrected PDP of one stride (`s0_end`: the last sample of the stance it starts in, `s1_start` the
-/// first of the stance it ends in), replacing its PDP fields and the `no-pdp` flag; the smoothed
+/// first of the stance it ends in), replacing its PDP fields and the `no-pdp` and `pdp-traj-disagree` flags; the smoothed
 /// acceleration it used is left in `scratch` ([`PdpScratch::smoothed`]).
 #[allow(clippy::too_many_arguments)]
 pub fn apply_to_stride<S: SampleSource + ?Sized>(
@@ -277,12 +280,22 @@ pub fn apply_to_stride<S: SampleSource + ?Sized>(
             s.fpa_pdp_deg = Some(h.heel_fpa_deg(f, sgn, psi_f, heading(s.start), heading(s.end), s.stride_length_m));
         }
     }
-    let has_flag = s.flags.contains(&super::StrideFlag::NoPdp);
-    if r.is_none() && !has_flag {
-        s.flags.push(super::StrideFlag::NoPdp);
-        s.flags.sort();
-    } else if r.is_some() && has_flag {
-        s.flags.retain(|f| *f != super::StrideFlag::NoPdp);
+    set_flag(&mut s.flags, super::StrideFlag::NoPdp, r.is_none());
+    let disagree = match (s.fpa_pdp_deg, s.fpa_traj_deg) {
+        (Some(p), Some(t)) => super::plausibility::angle_diff_deg(p, t).abs() > opts.max_pdp_traj_diff_deg,
+        _ => false,
+    };
+    set_flag(&mut s.flags, super::StrideFlag::PdpTrajDisagree, disagree);
+}
+
+/// Add `flag` to the sorted `flags` when `on`, remove it when not.
+fn set_flag(flags: &mut Vec<super::StrideFlag>, flag: super::StrideFlag, on: bool) {
+    let has = flags.contains(&flag);
+    if on && !has {
+        flags.push(flag);
+        flags.sort();
+    } else if !on && has {
+        flags.retain(|f| *f != flag);
     }
 }
 

@@ -191,6 +191,7 @@ impl StrideSetup {
             heading_change: pp
                 .heading_change_correction
                 .then_some(super::pdp_corrected::HeadingChange { foot_x_in_s: self.foot_x_in_s, point_f_m: point }),
+            max_pdp_traj_diff_deg: params.plausibility.max_pdp_traj_diff_deg,
         })
     }
 }

@@ -74,12 +74,22 @@ impl Tmux {
         }
     }
     /// The screen once `ok` holds for it (polled every 100 ms, at most `secs`).
+    /// The screen once `ok` holds on two captures in a row, 100 ms apart: a capture taken while a frame is
+    /// being written can show half of it (seen at load average 13: the help's title gone, its body still
+    /// drawn). `secs` is the wait on an idle machine; it is tripled, as a shared CI machine can be slow.
     fn wait(&self, what: &str, secs: u64, ok: impl Fn(&str) -> bool) -> String {
+        let secs = 3 * secs;
         let t0 = Instant::now();
+        let mut held = false;
         loop {
             let s = self.screen();
             if ok(&s) {
-                return s;
+                if held {
+                    return s;
+                }
+                held = true;
+            } else {
+                held = false;
             }
             assert!(t0.elapsed() < Duration::from_secs(secs), "waited {secs} s for {what}; the screen:\n{s}");
             std::thread::sleep(Duration::from_millis(100));
@@ -162,7 +172,10 @@ fn fpalab_tui_in_tmux() {
         sessioncommon::session_copy(&cohort, p);
     }
     let tmux = Tmux::start("cohort", tmp.path(), "", &format!("tui '{}'", cohort.display()), "");
-    let s0 = tmux.wait("the cohort to load and validate", 120, settled);
+    // Settled, and every part asserted below drawn (the trial list fills in as the sessions load).
+    let s0 = tmux.wait("the cohort to load and validate", 120, |s| {
+        settled(s) && s.contains("P02 TO") && s.contains("P03 TO") && s.contains("RMSE°") && s.contains("│cue ")
+    });
     let n0 = header_strides(&s0);
     assert!(n0 > 20, "{s0}");
     assert!(s0.contains("P02 TO") && s0.contains("P03 TO"), "both sessions' trials:\n{s0}");
@@ -179,7 +192,12 @@ fn fpalab_tui_in_tmux() {
     let s = tmux.wait("the help", 10, |s| s.contains("keys (Esc closes)"));
     assert!(s.contains("Tab / Shift+Tab") && s.contains("Ctrl+C"), "{s}");
     tmux.keys(&["q"]); // closes the help
-    let s = tmux.wait("the help to close", 10, |s| !s.contains("keys (Esc closes)"));
+    let s = tmux.wait("the help to close", 10, |s| {
+        !s.contains("keys (Esc closes)")
+            && !s.contains("Tab / Shift+Tab")
+            && s.contains("[drift]")
+            && s.contains("[stride]")
+    });
 
     // The mouse, as the terminal reports it: a click on the [drift] tab shows the drift curve; one on the
     // [stride] tab, then on the table row of stride 3, shows that stride; the wheel over the table steps on.

@@ -59,11 +59,15 @@ pub fn reference_of(s: &AppState, e: &Estimate) -> (Vec<Option<f64>>, Vec<Option
         if !flags.is_empty() {
             why.push(flags_to_string(&flags));
         }
-        // The validation's reasons, less the ones that repeat the stride's own flags under another name.
+        // The validation's reasons, less the ones that repeat the stride's own flags, under another name or
+        // the same (the validation's `turning` beside the IMU's `turning` flag read "turning; turning").
         let repeats = crate::validate::matching::flag_exclusions(&flags);
         if let Some(x) = r.and_then(|r| r.excluded.as_deref()) {
-            let rest: Vec<&str> =
-                x.split(';').filter(|w| !w.is_empty() && !repeats.iter().any(|e| e.as_str() == *w)).collect();
+            let rest: Vec<&str> = x
+                .split(';')
+                .filter(|w| !w.is_empty() && !repeats.iter().any(|e| e.as_str() == *w))
+                .filter(|w| !flags.iter().any(|f| f.as_str() == *w))
+                .collect();
             if !rest.is_empty() {
                 why.push(rest.join(";"));
             }
@@ -391,6 +395,26 @@ mod tests {
         {
             assert!(exclusion_hint(f.as_str()).is_some(), "{}", f.as_str());
         }
+    }
+
+    /// A stride flagged `turning` by the IMU whose validation also says `turning` shows the reason once.
+    #[test]
+    fn a_reason_the_stride_is_flagged_with_is_not_repeated() {
+        use super::super::state::{apply, recompute, Command};
+        let mut s = AppState::default();
+        apply(&mut s, Command::TrialLoaded(Box::new(super::super::load::demo_dataset(40.0))));
+        recompute(&mut s);
+        let mut e = (**s.results.estimate.as_ref().unwrap()).clone();
+        let k = 5;
+        e.strides[k].flags = vec![StrideFlag::Turning];
+        let refs = s.dataset.as_ref().unwrap().reference.clone().unwrap();
+        let mut refs = (*refs).clone();
+        let t = 0.5 * (e.strides[k].t_start_s + e.strides[k].t_end_s);
+        let i = refs.iter().position(|r| r.t_start_s <= t && t <= r.t_end_s).expect("the demo stride has a reference");
+        refs[i].excluded = Some("turning;outside-walkway (y > 1.50 m)".into());
+        s.dataset.as_mut().unwrap().reference = Some(Arc::new(refs));
+        let (_, exc) = reference_of(&s, &e);
+        assert_eq!(exc[k].as_deref(), Some("turning; outside-walkway (y > 1.50 m)"));
     }
 
     fn bin(method: &str, k: usize, rmse: f64) -> DriftBin {

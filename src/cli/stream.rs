@@ -14,7 +14,7 @@ use crate::stream::{
 };
 use anyhow::{bail, Context};
 use std::io::{BufRead, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Replay a recording through the streaming estimator, printing each stride's FPA as it becomes known.
@@ -662,19 +662,23 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
 }
 
 /// `fpalab stream -`: DOT CSV lines from standard input.
+/// The calibration trials of the session at `path` (a folder or its `session.toml`), with the session's
+/// parameters (e.g. its sensor position) applied to `params`.
+fn session_calibration_data(path: &Path, params: &mut Params) -> anyhow::Result<analysis::CalibrationData> {
+    let manifest = if path.is_dir() { path.join("session.toml") } else { path.to_path_buf() };
+    let s = crate::io::manifest::load_session(&manifest)?;
+    let data = analysis::load_calibration_data(&s)?;
+    *params = analysis::session_params(&data, params).into_owned();
+    Ok(data)
+}
+
 fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
     let side = args.side.context("standard input needs --side left|right")?;
     let mut walking = None;
     let cal = match (params.calibration, &args.session) {
         (CalibrationMode::None, _) => SensorToFoot::identity(),
         (mode @ (CalibrationMode::Fixture | CalibrationMode::Optical), Some(path)) => {
-            let s = crate::io::manifest::load_session(&if path.is_dir() {
-                path.join("session.toml")
-            } else {
-                path.clone()
-            })?;
-            let data = analysis::load_calibration_data(&s)?;
-            *params = analysis::session_params(&data, params).into_owned();
+            let data = session_calibration_data(path, params)?;
             match mode {
                 CalibrationMode::Fixture => crate::calibration::fixture(
                     data.static_acc_s_mps2.as_deref().context("fixture calibration needs calibration.static_imu")?,
@@ -690,13 +694,7 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         (CalibrationMode::Walking, _) => {
             let static_acc = match &args.session {
                 Some(path) => {
-                    let s = crate::io::manifest::load_session(&if path.is_dir() {
-                        path.join("session.toml")
-                    } else {
-                        path.clone()
-                    })?;
-                    let data = analysis::load_calibration_data(&s)?;
-                    *params = analysis::session_params(&data, params).into_owned();
+                    let data = session_calibration_data(path, params)?;
                     data.static_acc_s_mps2
                 }
                 None => None,

@@ -392,6 +392,13 @@ struct Pending {
     lost: bool,
 }
 
+impl Pending {
+    /// Stride `k` (samples `a..=b`) that cannot be computed: kept only so later strides have their neighbours.
+    fn lost(k: usize, a: usize, b: usize) -> Self {
+        Pending { stride: lost_stride(k, a, b), yaw_change_deg: 0.0, duration_s: f64::NAN, done: false, lost: true }
+    }
+}
+
 /// The streaming estimator (module docs).
 #[derive(Debug, Clone)]
 pub struct StreamEstimator {
@@ -707,13 +714,7 @@ impl StreamEstimator {
                     stride: k,
                     reason: format!("more than {MAX_DEFERRED} strides before the walking calibration settled"),
                 });
-                self.recent.push_back(Pending {
-                    stride: lost_stride(k, x, y),
-                    yaw_change_deg: 0.0,
-                    duration_s: f64::NAN,
-                    done: false,
-                    lost: true,
-                });
+                self.recent.push_back(Pending::lost(k, x, y));
             }
             self.last_stance = Some(s1);
             if self.walking_candidate() {
@@ -799,13 +800,7 @@ impl StreamEstimator {
                 self.lost_strides += 1;
                 out.push(StreamEvent::Lost { stride: k, reason: why.clone() });
                 let (a, b) = self.setup.span(&s0, &s1);
-                self.recent.push_back(Pending {
-                    stride: lost_stride(k, a, b),
-                    yaw_change_deg: 0.0,
-                    duration_s: f64::NAN,
-                    done: false,
-                    lost: true,
-                });
+                self.recent.push_back(Pending::lost(k, a, b));
             }
             return;
         };
@@ -942,13 +937,7 @@ impl StreamEstimator {
                     self.cfg.max_buffer_s
                 ),
             });
-            self.recent.push_back(Pending {
-                stride: lost_stride(k, a, b),
-                yaw_change_deg: 0.0,
-                duration_s: f64::NAN,
-                done: false,
-                lost: true,
-            });
+            self.recent.push_back(Pending::lost(k, a, b));
             return;
         }
         let in_stance = |i: usize| s0.contains(i) || s1.contains(i);

@@ -6,19 +6,36 @@
 mod realdata_common;
 use fpalab::analysis;
 use fpalab::io::generic::{self, Preset};
+use fpalab::model::{ImuRecording, MarkerNames, MocapRecording};
 use fpalab::params::{self, CalibrationMode};
 use realdata_common::*;
+use std::path::PathBuf;
+
+/// The gaitmap walk of one foot: the IMU file and its recording, the markers and their names, and the
+/// marker strides.
+struct Walk {
+    path: PathBuf,
+    rec: ImuRecording,
+    mocap: MocapRecording,
+    names: MarkerNames,
+    ms: Vec<MarkerStride>,
+}
+
+fn walk(foot: Preset) -> Walk {
+    let path = data("gaitmap/imu_sample.csv");
+    let rec = generic::read_with_preset(&path, foot).unwrap();
+    let (layout, names) = foot.markers().unwrap();
+    let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
+    let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), foot.side().unwrap());
+    Walk { path, rec, mocap, names, ms }
+}
 
 /// (trajectory MAE, PDP MAE, straight strides) of `preset` on one foot at `hz` (0 = the native 204.8 Hz,
 /// else resampled), sensor position `pos` (None = the default), heading-change correction off with
 /// `no_hc`.
 fn run(foot: Preset, preset: &str, hz: f64, pos: Option<[f64; 3]>, no_hc: bool) -> (f64, f64, usize) {
     let side = foot.side().unwrap();
-    let path = data("gaitmap/imu_sample.csv");
-    let rec = generic::read_with_preset(&path, foot).unwrap();
-    let (layout, names) = foot.markers().unwrap();
-    let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
-    let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), side);
+    let Walk { path, rec, ms, .. } = walk(foot);
     let mut p = params::preset(preset).unwrap();
     p.calibration = CalibrationMode::Fixture;
     p.orientation.resample_hz = hz;
@@ -115,11 +132,7 @@ fn pdp_scatter_per_stride() {
     for (foot, hz) in [(Preset::GaitmapLeft, 0.0), (Preset::GaitmapRight, 0.0), (Preset::GaitmapRight, 60.0)] {
         let side = foot.side().unwrap();
         let sgn = side.sign();
-        let path = data("gaitmap/imu_sample.csv");
-        let rec = generic::read_with_preset(&path, foot).unwrap();
-        let (layout, names) = foot.markers().unwrap();
-        let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
-        let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), side);
+        let Walk { path, rec, mocap, names, ms } = walk(foot);
         let mut p = params::preset("fpalab").unwrap();
         p.calibration = CalibrationMode::Fixture;
         p.orientation.resample_hz = hz;
@@ -318,11 +331,7 @@ fn pdp_sensitivity_on_gaitmap() {
             let mut line = format!("| {name} | {} |", if hz > 0.0 { "60 Hz" } else { "204.8 Hz" });
             for foot in [Preset::GaitmapLeft, Preset::GaitmapRight] {
                 let side = foot.side().unwrap();
-                let path = data("gaitmap/imu_sample.csv");
-                let rec = generic::read_with_preset(&path, foot).unwrap();
-                let (layout, names) = foot.markers().unwrap();
-                let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
-                let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), side);
+                let Walk { path, rec, ms, .. } = walk(foot);
                 let mut p = params::preset("fpalab").unwrap();
                 p.calibration = CalibrationMode::Fixture;
                 p.orientation.resample_hz = hz;
@@ -375,11 +384,7 @@ fn pdp_backward_orientation_on_gaitmap() {
     for hz in [0.0, 60.0] {
         for foot in [Preset::GaitmapLeft, Preset::GaitmapRight] {
             let side = foot.side().unwrap();
-            let path = data("gaitmap/imu_sample.csv");
-            let rec = generic::read_with_preset(&path, foot).unwrap();
-            let (layout, names) = foot.markers().unwrap();
-            let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
-            let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), side);
+            let Walk { path, rec, ms, .. } = walk(foot);
             for src in [fpalab::params::OrientationSource::Strapdown, fpalab::params::OrientationSource::Vqf] {
                 let mut p = params::preset("fpalab").unwrap();
                 p.calibration = CalibrationMode::Fixture;
@@ -408,11 +413,7 @@ fn pdp_tilt_against_markers() {
     use nalgebra::Vector3;
     for foot in [Preset::GaitmapLeft, Preset::GaitmapRight] {
         let side = foot.side().unwrap();
-        let path = data("gaitmap/imu_sample.csv");
-        let rec = generic::read_with_preset(&path, foot).unwrap();
-        let (layout, names) = foot.markers().unwrap();
-        let mocap = generic::read_marker_csv(&data("gaitmap/mocap_sample.csv"), &layout).unwrap();
-        let ms = marker_strides(&mocap, &names.heel, names.toe.as_deref().unwrap(), side);
+        let Walk { path, rec, mocap, names, ms } = walk(foot);
         let h = &mocap.marker(&names.heel).unwrap().positions_m;
         let t = &mocap.marker(names.toe.as_deref().unwrap()).unwrap().positions_m;
         let f5 = &mocap.marker(names.fifth_metatarsal.as_deref().unwrap()).unwrap().positions_m;

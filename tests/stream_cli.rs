@@ -155,6 +155,30 @@ fn report_states_latencies() {
     assert!(traj > 50.0 && traj < 600.0, "{traj}");
     assert!(pdp > traj, "{pdp} {traj}");
     assert!(r[0]["us_per_sample"].as_f64().unwrap() > 0.0);
+    // The early PDP (heijs2023, the thesis PDP): sooner than the final one, and mostly equal to it.
+    let early = r[0]["latency_pdp_early"]["median_ms"].as_f64().unwrap();
+    assert!(early > 0.0 && early < pdp, "early {early} ms vs final {pdp} ms");
+    let (same, n) = (r[0]["pdp_early_equal_final"].as_u64().unwrap(), r[0]["pdp_early_compared"].as_u64().unwrap());
+    assert!(n > 20 && same * 10 >= n * 9, "{same} of {n}");
+    assert!(text.contains("PDP early") && text.contains("equals the final one in"), "{text}");
+    // Each `pdp-early` event comes before its stride's `fpa` event, with the same PDP where they agree.
+    let o = fpalab(&["stream", "sample_sessions/P01", "--trial", "TO", "--jsonl"]);
+    let all: Vec<Value> =
+        String::from_utf8_lossy(&o.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let mut checked = 0;
+    for (k, e) in all.iter().enumerate().filter(|(_, v)| v["event"] == "pdp-early") {
+        let f =
+            all[k..].iter().find(|v| v["event"] == "fpa" && v["t_start_s"] == e["t_start_s"]).expect("its fpa event");
+        if f["pdp_sample"] == e["pdp_sample"] {
+            assert!((f["fpa_pdp_deg"].as_f64().unwrap() - e["fpa_pdp_deg"].as_f64().unwrap()).abs() < 1e-9);
+            assert!(f["known_at_s"].as_f64() > e["known_at_s"].as_f64());
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "{checked}");
+    // tan2021's corrected PDP needs the stride's end: no early event.
+    let o = fpalab(&["stream", "sample_sessions/P01", "--trial", "TO", "--jsonl", "--params", "tan2021"]);
+    assert!(events(&o, "pdp-early").is_empty());
 }
 
 /// Bad input: a bad number on standard input names its line and column (exit 1); standard input without

@@ -355,6 +355,10 @@ fn events_are_causal_and_ordered() {
                 assert!(fpa_seen.contains(&stride.index), "stride {}: FPA first", stride.index);
                 *known_at_sample
             }
+            StreamEvent::EarlyPdp(p) => {
+                assert!(p.known_at_sample > p.pdp_sample && p.known_at_sample > p.next_stance_start);
+                p.known_at_sample
+            }
             StreamEvent::Lost { .. } => panic!("nothing lost"),
             StreamEvent::CalibrationSettled(_) => panic!("the calibration was given up front"),
         };
@@ -412,4 +416,90 @@ fn memory_is_bounded() {
     assert!(est.strides() > 400, "{}", est.strides());
     assert_eq!(est.buffer_bytes(), after_minute, "no buffer grew after the first minute");
     assert!(est.capacity_samples() < n / 10, "window {} of {n} samples", est.capacity_samples());
+}
+
+/// The early PDP (issue 17: "the PDP FPA in the late swing, before the next stance ends"): with the
+/// thesis PDP (heijs2023; the corrected PDP of tan2021 / fpalab needs the stride's end and gives none), on
+/// every sample trial and real recording, recovery off and on:
+/// - every early PDP comes before its stride's FPA event and after its PDP sample and the next stance's
+///   start;
+/// - it equals the final PDP (same stride start, same sample, FPA within 1e-9°) wherever the stride's last
+///   sample reaches the swing's end plus the Hanning half window (`b ≥ early_pdp_needs`); elsewhere, and
+///   where the recovery later split the stride, it may differ — each differing one is checked to be such
+///   a case, and they are counted;
+/// - every final PDP where the half window fits had an early one.
+#[test]
+fn the_early_pdp_equals_the_final_one_where_the_half_window_fits() {
+    use fpalab::stream::replay::early_equals_final;
+    for recover in [false, true] {
+        for preset in params::PRESETS {
+            let mut p = params::preset(preset).unwrap();
+            p.stance.recover_missed = recover;
+            let trials: Vec<_> = sample_trials(&p).into_iter().chain(real_trials(&p)).collect();
+            let (mut early, mut same, mut short_half, mut split, mut lead_s) = (0, 0, 0, 0, Vec::new());
+            for (t, tp) in &trials {
+                let r = stream_of(t, tp, 1);
+                let setup = estimate::StrideSetup::new(t.signals.rate_hz, &t.estimate.sensor_to_foot, t.side, tp);
+                if setup.pdp_options(tp).is_some() {
+                    assert!(r.early.is_empty(), "{preset}: the corrected PDP has no early event");
+                    continue;
+                }
+                let pos = |f: &dyn Fn(&StreamEvent) -> bool| r.events.iter().position(f);
+                for e in &r.early {
+                    early += 1;
+                    assert!(e.known_at_sample > e.pdp_sample && e.known_at_sample > e.next_stance_start);
+                    let f = r.fpas.iter().find(|f| f.start == e.start);
+                    let final_at = f.and_then(|f| pos(&|x| matches!(x, StreamEvent::Fpa(y) if y.start == f.start)));
+                    let early_at = pos(&|x| matches!(x, StreamEvent::EarlyPdp(y) if y == e)).unwrap();
+                    match f {
+                        Some(f) if early_equals_final(e, f) => {
+                            same += 1;
+                            assert!(early_at < final_at.unwrap(), "{}: early after final", who(t));
+                            lead_s.push(f.known_at_s - e.known_at_s);
+                        }
+                        // The same stride, the next stance's first half shorter than the half window.
+                        Some(f)
+                            if f.end >= e.next_stance_start
+                                && f.end < estimate::early_pdp_needs(&setup, e.next_stance_start) =>
+                        {
+                            short_half += 1
+                        }
+                        // The recovery found a stance in the swing: the stride ended earlier.
+                        Some(f) if recover && f.end < e.next_stance_start => split += 1,
+                        None if recover => split += 1,
+                        other => panic!("{}: early {e:?} vs final {other:?}", who(t)),
+                    }
+                }
+                // Completeness: a final PDP whose half window fits had an early one.
+                let stances: Vec<_> = r
+                    .events
+                    .iter()
+                    .filter_map(|e| if let StreamEvent::MidStance { stance, .. } = e { Some(*stance) } else { None })
+                    .collect();
+                for f in r.fpas.iter().filter(|f| f.fpa_pdp_deg.is_some()) {
+                    let Some(s1) = stances.iter().find(|s| s.contains(f.end)) else { continue };
+                    if f.end >= estimate::early_pdp_needs(&setup, s1.start) && !s1.recovered {
+                        assert!(
+                            r.early.iter().any(|e| early_equals_final(e, f)),
+                            "{} stride {}: no early PDP though the half window fits",
+                            who(t),
+                            f.stride
+                        );
+                    }
+                }
+            }
+            if early > 0 {
+                lead_s.sort_by(f64::total_cmp);
+                eprintln!(
+                    "{preset}, recovery {recover}: {early} early PDPs, {same} equal to the final, {short_half} with the \
+                     next stance's first half shorter than the half window, {split} in strides the recovery split; \
+                     the early one came a median {:.0} ms before the final",
+                    1000.0 * lead_s[lead_s.len() / 2]
+                );
+                assert!(same * 10 > early * 8, "{preset}: only {same} of {early} early PDPs are final");
+            } else {
+                assert_ne!(preset, "heijs2023", "the thesis PDP gives early PDPs");
+            }
+        }
+    }
 }

@@ -262,6 +262,11 @@ struct Totals {
     rate_hz: f64,
     variance_delay: usize,
     pdp_s: Vec<f64>,
+    /// From the PDP sample to the early PDP event, s.
+    early_s: Vec<f64>,
+    /// Early PDPs that equal their stride's final PDP, and all early PDPs compared with one.
+    early_same: usize,
+    early_compared: usize,
     traj_s: Vec<f64>,
     final_s: Vec<f64>,
     busy: Duration,
@@ -282,13 +287,46 @@ struct Printer<'a> {
     decisions: Vec<(FeedbackDecision, f64)>,
     /// The walking calibration, once it settled.
     settled: Option<SettledCalibration>,
+    /// The early PDP waiting for its stride's FPA event.
+    early: Option<crate::stream::EarlyPdp>,
 }
 
 impl Printer<'_> {
     fn event(&mut self, e: &StreamEvent, w: &mut impl Write, tot: &mut Totals) -> anyhow::Result<()> {
         match e {
             StreamEvent::MidStance { .. } => {}
+            StreamEvent::EarlyPdp(p) => {
+                tot.early_s.push(p.known_at_s - p.pdp_t_s);
+                self.early = Some(*p);
+                let latency_ms = 1000.0 * (p.known_at_s - p.pdp_t_s);
+                if self.args.jsonl {
+                    let v = serde_json::json!({
+                        "event": "pdp-early",
+                        "trial": self.meta.trial,
+                        "stride": p.stride,
+                        "t_start_s": p.t_start_s,
+                        "fpa_pdp_deg": p.fpa_pdp_deg,
+                        "pdp_t_s": p.pdp_t_s,
+                        "pdp_sample": p.pdp_sample,
+                        "known_at_s": p.known_at_s,
+                        "latency_ms": latency_ms,
+                    });
+                    writeln!(w, "{v}")?;
+                } else {
+                    writeln!(
+                        w,
+                        "{:>6} {:>9.3} {:>9} {:>9.2} {:>9} {:>8}  PDP early: {latency_ms:.0} ms after the peak deceleration",
+                        p.stride, p.t_start_s, "", p.fpa_pdp_deg, "", ""
+                    )?;
+                }
+            }
             StreamEvent::Fpa(f) => {
+                if let Some(p) = self.early.take() {
+                    if p.start == f.start {
+                        tot.early_compared += 1;
+                        tot.early_same += usize::from(replay::early_equals_final(&p, f));
+                    }
+                }
                 let latency_ms = 1000.0 * (f.known_at_s - f.t_end_s);
                 if f.fpa_traj_deg.is_some() {
                     tot.traj_s.push(f.known_at_s - f.t_end_s);
@@ -454,6 +492,7 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         feedback: feedback_of(args),
         decisions: Vec::new(),
         settled: None,
+        early: None,
     };
     let missing = replay::missing_before(sig);
     let mut ev = Vec::with_capacity(16);
@@ -597,6 +636,7 @@ fn feedback_summary(
 fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
     let (pdp, traj, fin) =
         (LatencySummary::of(&tot.pdp_s), LatencySummary::of(&tot.traj_s), LatencySummary::of(&tot.final_s));
+    let early = LatencySummary::of(&tot.early_s);
     let us_per_sample = if tot.samples > 0 { tot.busy.as_secs_f64() * 1e6 / tot.samples as f64 } else { 0.0 };
     let delay_ms = if tot.rate_hz > 0.0 { 1000.0 * tot.variance_delay as f64 / tot.rate_hz } else { 0.0 };
     if jsonl {
@@ -612,6 +652,9 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
                 "variance_delay_samples": tot.variance_delay,
                 "variance_delay_ms": delay_ms,
                 "latency_pdp": l(&pdp),
+                "latency_pdp_early": l(&early),
+                "pdp_early_equal_final": tot.early_same,
+                "pdp_early_compared": tot.early_compared,
                 "latency_traj": l(&traj),
                 "latency_final": l(&fin),
                 "us_per_sample": us_per_sample,
@@ -643,6 +686,14 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
             s.n
         )
     };
+    writeln!(w, "{}", line("PDP early", "the peak-deceleration sample", &early))?;
+    if tot.early_compared > 0 {
+        writeln!(
+            w,
+            "              (the early PDP equals the final one in {} of {} strides: docs/streaming.md)",
+            tot.early_same, tot.early_compared
+        )?;
+    }
     writeln!(w, "{}", line("PDP FPA", "the peak-deceleration sample", &pdp))?;
     writeln!(w, "{}", line("trajectory", "the next mid-stance midpoint", &traj))?;
     writeln!(w, "{}", line("final flags", "the next mid-stance midpoint", &fin))?;
@@ -728,6 +779,7 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         feedback: feedback_of(args),
         decisions: Vec::new(),
         settled: None,
+        early: None,
     };
     header(&mut stdout, args, "stdin", &cal, &[])?;
     let mut ev = Vec::with_capacity(16);

@@ -17,7 +17,10 @@ pub mod pdp_corrected;
 mod pipeline;
 pub mod plausibility;
 pub mod turns;
-pub use pipeline::{compute_stride, duration_flag, duration_flag_at, estimate, estimate_into, StridePair, StrideSetup};
+pub use pipeline::{
+    compute_stride, duration_flag, duration_flag_at, early_pdp, early_pdp_needs, estimate, estimate_into, PdpPoint,
+    StridePair, StrideSetup,
+};
 
 /// Why a stride is suspicious. Flagged strides stay in the output; `flags` says why.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]

@@ -227,24 +227,11 @@ pub fn compute_stride<S: SampleSource + ?Sized>(
     let rate = sig.rate_hz();
     let (g, dt, sgn, counts) = (setup.g_mps2, setup.dt_s, setup.sgn, setup.counts);
     let (a, b) = setup.span(s0, s1);
-    let psi = match (params.heading_reset, params.heading_reference) {
-        (false, _) => psi_first,
-        (true, crate::params::HeadingReference::Midpoint) => setup.heading_rad(sig, a),
-        (true, crate::params::HeadingReference::StanceMean) => {
-            super::turns::mean_heading_rad(s0.start..=s0.end, &|i| setup.heading_rad(sig, i))
-        }
-    };
+    let psi = stride_heading_rad(sig, setup, params, s0, a, psi_first);
     let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
     let base = tr.free_acc_f_mps2.len();
-    // Free acceleration in F.
-    // Increments (DOT dv) are expressed in the sensor frame at the start of their interval.
+    push_free_acc_f(sig, &r_fl, g, a, b, &mut tr.free_acc_f_mps2);
     let increments = sig.acc_from_increments();
-    let q_lo = if increments { a.max(1) - 1 } else { a };
-    for i in a..=b {
-        let mut af = r_fl * (sig.quat_ls(q_lo + (i - a)) * sig.acc_s(i));
-        af.z -= g;
-        tr.free_acc_f_mps2.push(af);
-    }
     let m = b + 1 - a;
     // Velocity from rest, eq. 6.5 (increments: exact strapdown sum; instantaneous specific force:
     // trapezoidal rule), then the linear drift removal of eq. 6.6–6.7.
@@ -280,26 +267,8 @@ pub fn compute_stride<S: SampleSource + ?Sized>(
     let mut flags = Vec::new();
     let (mut pdp_sample, mut pdp_acc, mut fpa_pdp) = (None, None, None);
     if params.method.pdp() {
-        if swing_hi > swing_lo + 1 {
-            let half_lo = swing_lo + (swing_hi - swing_lo) / 2;
-            let mut best: Option<(usize, f64)> = None;
-            for i in half_lo..swing_hi {
-                if in_stance(i) {
-                    continue;
-                }
-                let ax = tr.free_acc_smooth_f_mps2[base + i - a].x;
-                if best.is_none_or(|(_, bx)| ax < bx) {
-                    best = Some((i, ax));
-                }
-            }
-            if let Some((i, _)) = best {
-                let acc = tr.free_acc_smooth_f_mps2[base + i - a];
-                if acc.x.abs() > 1e-9 {
-                    pdp_sample = Some(i);
-                    pdp_acc = Some(acc);
-                    fpa_pdp = Some((sgn * acc.y / acc.x).atan().to_degrees());
-                }
-            }
+        if let Some(p) = pdp_search(&tr.free_acc_smooth_f_mps2[base..], a, swing_lo, swing_hi, in_stance, sgn) {
+            (pdp_sample, pdp_acc, fpa_pdp) = (Some(p.sample), Some(p.acc_f_mps2), Some(p.fpa_deg));
         }
         if fpa_pdp.is_none() {
             flags.push(StrideFlag::NoPdp);
@@ -354,6 +323,130 @@ pub fn compute_stride<S: SampleSource + ?Sized>(
         heading_l_deg: psi.to_degrees(),
         flags,
     }
+}
+
+/// The heading ψ₀ of the foot frame F of a stride starting at sample `a` in stance `s0`, rad
+/// (`heading_reset` / `heading_reference`; `psi_first` when the reset is off).
+fn stride_heading_rad<S: SampleSource + ?Sized>(
+    sig: &S,
+    setup: &StrideSetup,
+    params: &crate::params::Params,
+    s0: &Stance,
+    a: usize,
+    psi_first: f64,
+) -> f64 {
+    match (params.heading_reset, params.heading_reference) {
+        (false, _) => psi_first,
+        (true, crate::params::HeadingReference::Midpoint) => setup.heading_rad(sig, a),
+        (true, crate::params::HeadingReference::StanceMean) => {
+            super::turns::mean_heading_rad(s0.start..=s0.end, &|i| setup.heading_rad(sig, i))
+        }
+    }
+}
+
+/// Free acceleration in F (m/s², gravity `g_mps2` removed) of samples `a..=e`, appended to `out`.
+/// Increments (DOT dv) are expressed in the sensor frame at the start of their interval.
+fn push_free_acc_f<S: SampleSource + ?Sized>(
+    sig: &S,
+    r_fl: &Rotation3<f64>,
+    g_mps2: f64,
+    a: usize,
+    e: usize,
+    out: &mut Vec<Vector3<f64>>,
+) {
+    let q_lo = if sig.acc_from_increments() { a.max(1) - 1 } else { a };
+    for i in a..=e {
+        let mut af = r_fl * (sig.quat_ls(q_lo + (i - a)) * sig.acc_s(i));
+        af.z -= g_mps2;
+        out.push(af);
+    }
+}
+
+/// The thesis PDP (§6.3.2) found in a swing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PdpPoint {
+    pub sample: usize,
+    /// Smoothed free acceleration there, F, m/s².
+    pub acc_f_mps2: Vector3<f64>,
+    /// FPA, degrees, toe-out positive.
+    pub fpa_deg: f64,
+}
+
+/// The strongest deceleration along x (F) in the second half of the swing `swing_lo..swing_hi`
+/// (exclusive) of the smoothed free acceleration `smooth` (`smooth[0]` is sample `a`), skipping samples
+/// `in_stance`; `None` when the swing is too short or the deceleration is 0.
+fn pdp_search(
+    smooth: &[Vector3<f64>],
+    a: usize,
+    swing_lo: usize,
+    swing_hi: usize,
+    in_stance: &dyn Fn(usize) -> bool,
+    sgn: f64,
+) -> Option<PdpPoint> {
+    if swing_hi <= swing_lo + 1 {
+        return None;
+    }
+    let half_lo = swing_lo + (swing_hi - swing_lo) / 2;
+    let mut best: Option<(usize, f64)> = None;
+    for i in half_lo..swing_hi {
+        if in_stance(i) {
+            continue;
+        }
+        let ax = smooth[i - a].x;
+        if best.is_none_or(|(_, bx)| ax < bx) {
+            best = Some((i, ax));
+        }
+    }
+    let (i, _) = best?;
+    let acc = smooth[i - a];
+    (acc.x.abs() > 1e-9).then(|| PdpPoint {
+        sample: i,
+        acc_f_mps2: acc,
+        fpa_deg: (sgn * acc.y / acc.x).atan().to_degrees(),
+    })
+}
+
+/// The last sample [`early_pdp`] needs for the stride from stance `s0` into the stance starting at
+/// `s1_start`: the swing's last sample plus the Hanning half window.
+pub fn early_pdp_needs(setup: &StrideSetup, s1_start: usize) -> usize {
+    s1_start - 1 + setup.counts.hanning_len.max(1) / 2
+}
+
+/// The thesis PDP of the stride from stance `s0` into the next stance, known as soon as that stance's
+/// first sample `s1_start` is and the samples up to [`early_pdp_needs`] have arrived, before the stance
+/// ends (a stream's early PDP). It runs [`compute_stride`]'s code on the samples `a..=e` (`a` the stride's
+/// first sample, `e` = `early_pdp_needs`): the heading, the free acceleration, the Hanning smoothing
+/// (edge-renormalised over `a..=e`) and the search in the second half of the swing `…s1_start`. The
+/// smoothed value at a swing sample `i < s1_start` uses samples up to `i + h ≤ e`, so it equals
+/// [`compute_stride`]'s (to the last bit: the same sliding sums) whenever the stride's last sample
+/// `b ≥ e`; when the next stance's first half is shorter than the half window (`b < e`) the batch's
+/// window is cut at `b` and the two may differ. `acc` and `smooth` are scratch buffers.
+#[allow(clippy::too_many_arguments)]
+pub fn early_pdp<S: SampleSource + ?Sized>(
+    sig: &S,
+    setup: &StrideSetup,
+    params: &crate::params::Params,
+    s0: &Stance,
+    s1_start: usize,
+    psi_first: f64,
+    acc: &mut Vec<Vector3<f64>>,
+    smooth: &mut Vec<Vector3<f64>>,
+    hann: &mut crate::signal::window::HannScratch,
+) -> Option<PdpPoint> {
+    let lead = setup.counts.max_stance_lead;
+    let a = s0.mid.max(s0.end.saturating_sub(lead));
+    let e = early_pdp_needs(setup, s1_start);
+    if e >= sig.len_known() || s1_start <= a {
+        return None;
+    }
+    let psi = stride_heading_rad(sig, setup, params, s0, a, psi_first);
+    let r_fl = Rotation3::from_axis_angle(&Vector3::z_axis(), -psi);
+    acc.clear();
+    smooth.clear();
+    push_free_acc_f(sig, &r_fl, setup.g_mps2, a, e, acc);
+    hann_smooth_vectors(acc, setup.counts.hanning_len, hann, smooth);
+    let in_stance = |i: usize| s0.contains(i);
+    pdp_search(smooth, a, s0.end.max(a) + 1, s1_start, &in_stance, setup.sgn)
 }
 
 /// The neighbour-relative duration flag of stride `k` ([`StrideFlag::Short`] or [`StrideFlag::Long`]):

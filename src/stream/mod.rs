@@ -17,8 +17,11 @@
 //!   `half` samples after it arrives;
 //! - a stride runs from mid-stance midpoint to midpoint, and a midpoint is known when its stance ends
 //!   (the first sample that is not still, plus the variance delay). The Hanning smoothing of the PDP is
-//!   renormalised at the stride's end (the next midpoint), so the PDP FPA is known at the same moment as
-//!   the trajectory FPA: when the next mid-stance ends, not in the late swing;
+//!   renormalised at the stride's end (the next midpoint), so the final PDP FPA is known at the same
+//!   moment as the trajectory FPA: when the next mid-stance ends. The values its search reads depend on
+//!   that end only when the next stance's first half is shorter than the Hanning half window, so the
+//!   PDP is given early ([`StreamEvent::EarlyPdp`], provisional) once the next stance has started and the
+//!   half window after the swing has arrived;
 //! - the `short`/`long` flags compare a stride with up to 3 strides either side, the `turning` flag with
 //!   the next stride, and the step smoothing needs the turning flag: the final stride
 //!   ([`StreamEvent::Stride`]) comes 3 strides after its FPAs ([`StreamEvent::Fpa`]).
@@ -210,11 +213,37 @@ pub struct StrideFpa {
     pub known_at_s: f64,
 }
 
+/// A stride's PDP FPA as soon as the next stance has started ([`crate::estimate::early_pdp`]), before
+/// that stance ends and so before the [`StrideFpa`] event (which repeats it with the trajectory FPA).
+/// Provisional: equal to the final PDP unless the next stance's first half is shorter than the Hanning
+/// half window, or the stance recovery later splits the stride (`tests/stream_equivalence.rs` counts
+/// both); the final value is the [`StrideFpa`]'s. Only for the thesis PDP (not the corrected PDP of
+/// `pdp.search_start_fraction` / `pdp.lever_arm_correction`, whose window needs the stride's end).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EarlyPdp {
+    /// The stride number it will have (unless the recovery splits the stride).
+    pub stride: usize,
+    /// The stride's first sample (its [`StrideFpa::start`]) and the next stance's first sample.
+    pub start: usize,
+    pub next_stance_start: usize,
+    /// The stride's start, s since the first sample.
+    pub t_start_s: f64,
+    /// FPA by the peak-deceleration point, degrees, toe-out positive.
+    pub fpa_pdp_deg: f64,
+    pub pdp_sample: usize,
+    pub pdp_t_s: f64,
+    /// The last sample received when this was known, and its time (s).
+    pub known_at_sample: usize,
+    pub known_at_s: f64,
+}
+
 /// What the streaming estimator reports.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StreamEvent {
     /// A mid-stance ended (detected or recovered); known at `known_at_sample`.
     MidStance { stance: Stance, known_at_sample: usize, known_at_s: f64 },
+    /// A stride's PDP FPA, early: once the next stance has started (provisional, [`EarlyPdp`]).
+    EarlyPdp(EarlyPdp),
     /// A stride's FPAs.
     Fpa(StrideFpa),
     /// A stride with its final flags and (smoothed) FPAs: the batch's stride.
@@ -431,6 +460,11 @@ pub struct StreamEstimator {
     finished: bool,
     lost_strides: usize,
     walking: Option<Walking>,
+    /// The stride (its first stance, and the start of the next) whose early PDP is still to be given (its
+    /// samples not all in yet); dropped when that stance ends first (the [`StrideFpa`] then comes).
+    early_pending: Option<(Stance, usize)>,
+    early_acc: Vec<Vector3<f64>>,
+    early_smooth: Vec<Vector3<f64>>,
 }
 
 impl StreamEstimator {
@@ -479,6 +513,9 @@ impl StreamEstimator {
             pairs: Vec::with_capacity(8),
             finished: false,
             lost_strides: 0,
+            early_pending: None,
+            early_acc: Vec::with_capacity(tr_cap),
+            early_smooth: Vec::with_capacity(tr_cap),
             walking: cfg.walking.clone().map(|settle| Walking {
                 tilt: if settle.up_s.is_some() { "the static trial".into() } else { String::new() },
                 up_s: settle.up_s.map(|u| u.normalize()),
@@ -597,6 +634,51 @@ impl StreamEstimator {
         while self.mv.next_index() + self.half < self.win.n {
             self.detect_next(usize::MAX, out);
         }
+        if self.early_pending.is_some_and(|(_, st)| estimate::early_pdp_needs(&self.setup, st) < self.win.n) {
+            self.early(out);
+        }
+    }
+
+    /// Early PDPs are given: the thesis PDP, and the calibration known.
+    fn early_wanted(&self) -> bool {
+        self.cfg.params.method.pdp()
+            && self.pdp_opts.is_none()
+            && self.walking.as_ref().is_none_or(|w| w.settled.is_some())
+    }
+
+    /// The early PDP of the stride ending in the stance that starts at `early_pending`.
+    fn early(&mut self, out: &mut Vec<StreamEvent>) {
+        let Some((s0, st)) = self.early_pending.take() else { return };
+        let lead = self.setup.counts.max_stance_lead;
+        let a = s0.mid.max(s0.end.saturating_sub(lead));
+        if a.min(s0.start) < self.win.base {
+            return;
+        }
+        let p = estimate::early_pdp(
+            &self.win,
+            &self.setup,
+            &self.cfg.params,
+            &s0,
+            st,
+            self.psi_first_rad.unwrap_or(0.0),
+            &mut self.early_acc,
+            &mut self.early_smooth,
+            &mut self.hann,
+        );
+        if let Some(p) = p {
+            let (ka, kt) = self.known();
+            out.push(StreamEvent::EarlyPdp(EarlyPdp {
+                stride: self.n_strides,
+                start: a,
+                next_stance_start: st,
+                t_start_s: self.win.time_s(a),
+                fpa_pdp_deg: p.fpa_deg,
+                pdp_sample: p.sample,
+                pdp_t_s: self.win.time_s(p.sample),
+                known_at_sample: ka,
+                known_at_s: kt,
+            }));
+        }
     }
 
     /// Push a packet of samples.
@@ -654,6 +736,12 @@ impl StreamEstimator {
         if let Some(st) = self.runs.push(i, still, c.min_stance, c.merge_gap) {
             self.on_stance(st, out);
         }
+        // A still run just became long enough to be a stance: its stride's PDP can be found early.
+        if let Some(st) = self.runs.current_start() {
+            if i + 1 - st == c.min_stance.max(1) && self.early_wanted() {
+                self.early_pending = self.last_stance.map(|s0| (s0, st));
+            }
+        }
     }
 
     fn known(&self) -> (usize, f64) {
@@ -665,6 +753,7 @@ impl StreamEstimator {
     /// split into).
     fn on_stance(&mut self, s1: Stance, out: &mut Vec<StreamEvent>) {
         let (ka, kt) = self.known();
+        self.early_pending = None;
         if self.psi_first_rad.is_none() && self.walking.as_ref().is_none_or(|w| w.first_quat.is_none()) {
             let lead = self.setup.counts.max_stance_lead;
             let i = s1.mid.max(s1.end.saturating_sub(lead));

@@ -2,7 +2,9 @@
 //! device would deliver them (lost packets as `missing_before`), and the events collected with their
 //! latencies. What `fpalab stream` and the equivalence tests run.
 
-use super::{LatencySummary, StreamConfig, StreamEstimator, StreamEvent, StreamSample, StrideFpa, StrideLatency};
+use super::{
+    EarlyPdp, LatencySummary, StreamConfig, StreamEstimator, StreamEvent, StreamSample, StrideFpa, StrideLatency,
+};
 use crate::error::Result;
 use crate::estimate::Stride;
 use crate::signal::InertialSignals;
@@ -44,6 +46,8 @@ pub struct Replay {
     pub strides: Vec<Stride>,
     /// The FPA events.
     pub fpas: Vec<StrideFpa>,
+    /// The early PDP events (before the next stance ends).
+    pub early: Vec<EarlyPdp>,
     /// Strides the window could not hold.
     pub lost: usize,
     /// Per stride, the latencies.
@@ -62,6 +66,14 @@ impl Replay {
             LatencySummary::of(&pick(|l| l.traj_s)),
             LatencySummary::of(&pick(|l| l.final_s)),
         )
+    }
+
+    /// The latency of the early PDP (from the PDP sample to the early event), s; and how many early PDPs
+    /// equal their stride's final PDP (same stride start, same sample, FPA within 1e-9°), of how many.
+    pub fn early_summary(&self) -> (LatencySummary, usize, usize) {
+        let lat: Vec<f64> = self.early.iter().map(|p| p.known_at_s - p.pdp_t_s).collect();
+        let same = self.early.iter().filter(|p| self.fpas.iter().any(|f| early_equals_final(p, f))).count();
+        (LatencySummary::of(&lat), same, self.early.len())
     }
 }
 
@@ -90,14 +102,23 @@ pub fn replay(signals: &InertialSignals, cfg: StreamConfig, packet: usize) -> Re
     Ok(out)
 }
 
-/// Fill `strides`, `fpas` and `latencies` from `events`.
+/// The early PDP is its stride's final one: same stride start, same sample, FPA within 1e-9°.
+pub fn early_equals_final(p: &EarlyPdp, f: &StrideFpa) -> bool {
+    f.start == p.start
+        && f.pdp_sample == Some(p.pdp_sample)
+        && f.fpa_pdp_deg.is_some_and(|x| (x - p.fpa_pdp_deg).abs() <= 1e-9)
+}
+
+/// Fill `strides`, `fpas`, `early` and `latencies` from `events`.
 pub fn collect(out: &mut Replay) {
     out.strides.clear();
     out.fpas.clear();
+    out.early.clear();
     out.latencies.clear();
     for e in &out.events {
         match e {
             StreamEvent::Fpa(f) => out.fpas.push(f.clone()),
+            StreamEvent::EarlyPdp(p) => out.early.push(*p),
             StreamEvent::Stride { stride, known_at_s, .. } => {
                 let fpa = out.fpas.iter().rev().find(|f| f.stride == stride.index);
                 out.latencies.push(StrideLatency {

@@ -106,6 +106,8 @@ fn parse_fb_method(s: &str) -> Result<bool, String> {
 
 /// One stream to run: who it is and what the estimator gets.
 struct Job {
+    /// A raw IMU oriented by the 6D VQF: its raw samples, oriented one at a time ([`RawSamples`]).
+    raw: Option<RawSamples>,
     /// `--calibration walking`: the stream estimates it ([`WalkingSettle`], the tilt from the session's
     /// static trial when it has one).
     walking: Option<WalkingSettle>,
@@ -160,6 +162,7 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
                     let inputs = analysis::trial_inputs(&s, t, &data, params)
                         .with_context(|| format!("{} trial {}", s.participant, t.name))?;
                     out.push(Job {
+                        raw: None,
                         walking: walking_settle(params, data.static_acc_s_mps2.as_deref())?,
                         optical: None,
                         participant: s.participant.clone(),
@@ -189,9 +192,11 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
                 Some(p) => crate::io::generic::read_with_preset(&f, p)?,
                 None => crate::io::read_imu(&f)?,
             };
-            let mut inputs = analysis::recording_inputs(&f, rec, side, params)?;
+            let mut inputs = analysis::recording_inputs(&f, rec.clone(), side, params)?;
             inputs.warnings.extend(analysis::default_sensor_position_warning(params));
+            let raw = raw_samples(&rec, &mut inputs, params)?;
             out.push(Job {
+                raw,
                 walking: walking_settle(params, None)?,
                 optical: None,
                 participant: String::new(),
@@ -203,6 +208,50 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
         }
     }
     Ok(out)
+}
+
+/// A raw recording's samples for [`crate::stream::raw::RawStream`]: specific force (m/s², S), angular rate
+/// (rad/s, S, bias not removed), and the batch's gyroscope bias (rad/s, S), given up front.
+struct RawSamples {
+    acc: Vec<nalgebra::Vector3<f64>>,
+    gyr: Vec<nalgebra::Vector3<f64>>,
+    bias: nalgebra::Vector3<f64>,
+}
+
+/// How a raw file (no device orientation used) is oriented in the stream: with `orientation.source =
+/// vqf` on the file's own grid, sample by sample ([`RawSamples`]); otherwise the batch's orientation is
+/// replayed, and a warning says so.
+fn raw_samples(
+    rec: &crate::model::ImuRecording,
+    inputs: &mut TrialInputs,
+    params: &Params,
+) -> anyhow::Result<Option<RawSamples>> {
+    let Some(src) = inputs.recording.metadata.get("orientation_source").cloned() else { return Ok(None) };
+    let replayed = |why: &str| {
+        format!(
+            "stream: the {src} orientation of this raw file is computed from the whole file and replayed ({why}); \
+             orientation.source = \"vqf\" streams it causally (docs/streaming.md, Raw IMUs)"
+        )
+    };
+    if src != "vqf" {
+        inputs.warnings.push(replayed("the tilt reset spreads each stance's correction over the stride before it"));
+        return Ok(None);
+    }
+    let raw = crate::orientation::signals_from_raw(rec, params)?;
+    match (&rec.acc_s_mps2, &rec.gyr_s_radps, raw.resampled_from_hz) {
+        (Some(a), Some(g), None) if a.len() == rec.len() && g.len() == rec.len() => {
+            inputs.warnings.push(
+                "stream: the raw file is oriented sample by sample (6D VQF, causal); the gyroscope bias is the \
+                 whole file's (given up front)"
+                    .into(),
+            );
+            Ok(Some(RawSamples { acc: a.clone(), gyr: g.clone(), bias: raw.gyr_bias_radps.unwrap_or_default() }))
+        }
+        _ => {
+            inputs.warnings.push(replayed("resampled at the whole file's mean rate, or no Acc/Gyr columns"));
+            Ok(None)
+        }
+    }
 }
 
 /// With `calibration = walking`, how the stream estimates it: the tilt from the static trial's specific
@@ -495,6 +544,7 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         early: None,
     };
     let missing = replay::missing_before(sig);
+    let mut orient = job.raw.as_ref().map(|r| crate::stream::raw::RawStream::new(sig.rate_hz, &t.params, r.bias));
     let mut ev = Vec::with_capacity(16);
     let mut buf: Vec<StreamSample> = Vec::with_capacity(args.packet);
     let start = Instant::now();
@@ -504,7 +554,13 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
     while i < n {
         let hi = (i + args.packet).min(n);
         buf.clear();
-        buf.extend((i..hi).map(|j| replay::sample_of(sig, j, missing[j])));
+        match (&mut orient, &job.raw) {
+            (Some(o), Some(r)) => buf.extend((i..hi).map(|j| {
+                let valid = sig.valid.get(j).copied().unwrap_or(true);
+                o.sample(sig.time_s[j], r.acc[j], r.gyr[j], valid, missing[j])
+            })),
+            _ => buf.extend((i..hi).map(|j| replay::sample_of(sig, j, missing[j]))),
+        }
         if args.realtime {
             let due = Duration::from_secs_f64(sig.time_s[hi - 1].max(0.0));
             if let Some(wait) = due.checked_sub(start.elapsed()) {

@@ -184,11 +184,7 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
         OrientationSource::Vqf => {
             // Rest detection and rest bias estimation on; motion bias estimation off (on the gaitmap
             // example it makes the PDP figures worse by up to 0.3°; see docs/realdata.md).
-            let p = vqf::VqfParams {
-                tau_acc_s: params.orientation.vqf_tau_acc_s,
-                motion_bias_est: false,
-                ..Default::default()
-            };
+            let p = vqf_params(params);
             let out = vqf::run_full(&acc, &gyr, rate, p);
             let rest = out.iter().filter(|s| s.rest).count();
             let b = out.last().map(|s| s.bias_radps.map(f64::to_degrees)).unwrap_or_default();
@@ -239,6 +235,13 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
         gyr_bias_radps,
         notes,
     })
+}
+
+/// The 6D VQF settings of `orientation.source = "vqf"`: `orientation.vqf_tau_acc_s`, rest detection and
+/// rest bias estimation on, motion bias estimation off (shared by [`signals_from_raw`] and the stream's
+/// `stream::raw::RawStream`).
+pub fn vqf_params(params: &Params) -> vqf::VqfParams {
+    vqf::VqfParams { tau_acc_s: params.orientation.vqf_tau_acc_s, motion_bias_est: false, ..Default::default() }
 }
 
 /// Gyroscope bias, rad/s (S): the mean angular rate over the longest detected still period, if it lasts

@@ -57,6 +57,7 @@ use std::collections::VecDeque;
 
 pub mod feedback;
 pub mod lines;
+pub mod raw;
 pub mod replay;
 
 /// One sample as a device delivers it.

@@ -313,6 +313,111 @@ pub fn mocap_stances(track: &FootTrack, params: &Params) -> Vec<MocapStance> {
     out
 }
 
+/// Velocity per frame by central differences, lab frame, m/s (`None` where a neighbour is missing).
+pub fn velocity_mps(p: &[Option<Vector3<f64>>], rate_hz: f64) -> Vec<Option<Vector3<f64>>> {
+    let n = p.len();
+    (0..n)
+        .map(|i| match (i.checked_sub(1).and_then(|k| p[k]), p[i], p.get(i + 1).copied().flatten()) {
+            (Some(a), _, Some(b)) => Some((b - a) * rate_hz / 2.0),
+            (None, Some(c), Some(b)) => Some((b - c) * rate_hz),
+            (Some(a), Some(c), None) => Some((c - a) * rate_hz),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Share of a heel's frames, lowest first, taken as "on the ground" for the first belt estimate.
+const GROUND_SHARE: f64 = 0.3;
+
+/// Median of the finite values (`None` when there are none).
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return None;
+    }
+    let k = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(k, f64::total_cmp);
+    Some(*m)
+}
+
+/// The belt velocity of a treadmill recording, lab frame, horizontal (z = 0), m/s: how a foot standing on the
+/// belt moves. Over ground a standing foot does not move; on a treadmill it moves with the belt, so the
+/// stances of [`mocap_stances`] (a still heel) are never found and the heel-to-heel stride vector is about
+/// zero.
+///
+/// The estimate: the median horizontal heel velocity over the frames where the heel is in the lowest 30 % of
+/// its heights (the foot on the ground), then twice the mean horizontal velocity of heel and FMV over the
+/// foot-flat phases [`mocap_stances`] finds in the belt frame ([`in_belt_frame`]) with the estimate so far.
+/// `None` (overground) when the first estimate is slower than `validation.treadmill_min_belt_speed_mps`, or
+/// when `validation.treadmill_detection` is off.
+pub fn treadmill_belt_velocity_mps(track: &FootTrack, params: &Params) -> Option<Vector3<f64>> {
+    let v = &params.validation;
+    if !v.treadmill_detection {
+        return None;
+    }
+    let vel = velocity_mps(&track.heel_m, track.rate_hz);
+    let mut heights: Vec<(f64, Vector3<f64>)> =
+        track.heel_m.iter().zip(&vel).filter_map(|(p, v)| Some((p.as_ref()?.z, (*v)?))).collect();
+    if heights.len() < 10 {
+        return None;
+    }
+    heights.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let low = &heights[..((heights.len() as f64 * GROUND_SHARE).ceil() as usize).max(1)];
+    let mut belt =
+        Vector3::new(median(low.iter().map(|x| x.1.x).collect())?, median(low.iter().map(|x| x.1.y).collect())?, 0.0);
+    if belt.norm() < v.treadmill_min_belt_speed_mps {
+        return None;
+    }
+    let fvel = velocity_mps(&track.fmv_m, track.rate_hz);
+    for _ in 0..2 {
+        let stances = mocap_stances(&in_belt_frame(track, &belt), params);
+        let (mut sum, mut n) = (Vector3::zeros(), 0usize);
+        for st in &stances {
+            for k in st.start..=st.end {
+                if let (Some(a), Some(b)) = (vel[k], fvel[k]) {
+                    sum += a + b;
+                    n += 2;
+                }
+            }
+        }
+        if n == 0 {
+            break;
+        }
+        belt = Vector3::new(sum.x / n as f64, sum.y / n as f64, 0.0);
+    }
+    Some(belt)
+}
+
+/// The track seen from a treadmill belt moving at `belt_velocity_mps` (lab frame, m/s): every position minus
+/// belt velocity × time. In it a foot standing on the belt is still and a stride's heel-to-heel vector is the
+/// step over the belt, so the overground definitions ([`mocap_stances`], [`reference_fpa_deg`], the turns)
+/// apply unchanged, and the positions are what an IMU on the foot integrates (it cannot tell a uniformly
+/// moving belt from still ground).
+pub fn in_belt_frame(track: &FootTrack, belt_velocity_mps: &Vector3<f64>) -> FootTrack {
+    let shift = |p: &[Option<Vector3<f64>>]| -> Vec<Option<Vector3<f64>>> {
+        p.iter().zip(&track.time_s).map(|(p, t)| p.map(|p| p - belt_velocity_mps * *t)).collect()
+    };
+    FootTrack {
+        rate_hz: track.rate_hz,
+        time_s: track.time_s.clone(),
+        heel_m: shift(&track.heel_m),
+        fmv_m: shift(&track.fmv_m),
+        cluster_m: shift(&track.cluster_m),
+    }
+}
+
+/// A belt velocity in words: `1.09 m/s along −y`, or `1.05 m/s at 12° from +x` off the lab axes.
+pub fn describe_belt(belt_velocity_mps: &Vector3<f64>) -> String {
+    let (x, y) = (belt_velocity_mps.x, belt_velocity_mps.y);
+    let speed = x.hypot(y);
+    let ang = y.atan2(x).to_degrees();
+    let axis = [(0.0, "+x"), (90.0, "+y"), (180.0, "−x"), (-180.0, "−x"), (-90.0, "−y")]
+        .iter()
+        .find(|(a, _)| (ang - a).abs() <= 5.0)
+        .map(|(_, n)| format!("along {n}"));
+    format!("{speed:.2} m/s {}", axis.unwrap_or_else(|| format!("at {ang:.0}° from +x")))
+}
+
 /// Reference FPA (thesis §8.3.1), degrees, toe-out positive for both feet: the angle between the foot
 /// vector HEE → FMV at frame `i` and the walking vector HEE(i) → HEE(j), both projected on the horizontal
 /// plane. `None` when a marker is missing or the heel moved less than `min_step_m`.

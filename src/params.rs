@@ -315,6 +315,10 @@ pub struct ValidationParams {
     pub sync_check_window_s: f64,
     /// Warn when the walkway limits exclude more than this share of otherwise straight strides, 0–1.
     pub walkway_warn_fraction: f64,
+    /// Look for a treadmill belt in every walking trial's mocap (`mocap::treadmill_belt_velocity_mps`).
+    pub treadmill_detection: bool,
+    /// A foot on the ground moving at least this fast (horizontal, lab frame) is on a treadmill belt, m/s.
+    pub treadmill_min_belt_speed_mps: f64,
 }
 
 impl Default for ValidationParams {
@@ -336,6 +340,8 @@ impl Default for ValidationParams {
             sync_min_agreement: 0.8,
             sync_check_window_s: 20.0,
             walkway_warn_fraction: 0.5,
+            treadmill_detection: true,
+            treadmill_min_belt_speed_mps: 0.25,
         }
     }
 }
@@ -814,6 +820,10 @@ pub const PARAMS: &[ParamSpec] = &[
         "Synchronisation check: search offsets within this of the first-peak offset (and ±0.5 s around every pair of acceleration peaks) for a better stance agreement (0 = check only)."),
     num!(validation.walkway_warn_fraction, "", Range::ge(0.0).le(1.0), 0.01, "walkway warning share", "",
         "Warn when the walkway limits alone exclude more than this share of a trial's otherwise straight strides."),
+    flag!(validation.treadmill_detection, "treadmill detection", "",
+        "Look for a treadmill belt in the mocap of every walking trial: when a foot standing on the ground moves (its heel's median horizontal velocity over its lowest 30 % of frames), the markers are seen from the belt (positions − belt velocity × t), so stances, strides and the reference FPA are measured over the belt as the IMU sees them; the walkway limits are then not applied."),
+    num!(validation.treadmill_min_belt_speed_mps, "m/s", Range::gt(0.0), 0.01, "treadmill min belt speed", "",
+        "A foot on the ground moving at least this fast (horizontal, lab frame) is on a treadmill belt; slower is overground."),
 ];
 
 /// The named parameter sets, selectable wherever a parameter file is (`--params NAME`):

@@ -259,3 +259,88 @@ fn validate_warns_when_the_fixture_mount_points_backwards() {
     let stats = std::fs::read_to_string(out.join("stats.txt")).unwrap();
     assert!(stats.contains("move backwards in the foot frame"), "{stats}");
 }
+
+/// Every walking trial's QTM file of `dir` rewritten as if recorded on a treadmill: each marker position plus
+/// `belt_mps` × t (the belt carries the standing foot; over the belt the walk is the simulated one). The static
+/// trial stays as it is (standing beside the belt).
+fn put_on_treadmill(dir: &Path, belt_mps: [f64; 2]) -> usize {
+    let mut n = 0;
+    for e in walk_files(dir) {
+        if e.file_name().is_some_and(|f| f.to_string_lossy().starts_with("static")) {
+            continue;
+        }
+        let text = std::fs::read_to_string(&e).unwrap();
+        let mut out = String::with_capacity(text.len());
+        for line in text.lines() {
+            let cells: Vec<&str> = line.split('\t').collect();
+            match cells.first().and_then(|c| c.parse::<u64>().ok()) {
+                Some(_) => {
+                    let t: f64 = cells[1].parse().unwrap();
+                    let mut row: Vec<String> = cells[..2].iter().map(|c| c.to_string()).collect();
+                    for (k, c) in cells[2..].iter().enumerate() {
+                        row.push(match (c.parse::<f64>(), k % 3) {
+                            (Ok(v), axis @ (0 | 1)) if v != 0.0 => format!("{:.3}", v + belt_mps[axis] * t * 1000.0),
+                            _ => c.to_string(),
+                        });
+                    }
+                    out.push_str(&row.join("\t"));
+                }
+                None => out.push_str(line),
+            }
+            out.push('\n');
+        }
+        std::fs::write(&e, out).unwrap();
+        n += 1;
+    }
+    n
+}
+
+/// The QTM files under `dir`.
+fn walk_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            v.extend(walk_files(&p));
+        } else if p.extension().is_some_and(|x| x == "tsv") {
+            v.push(p);
+        }
+    }
+    v
+}
+
+/// A session recorded on a treadmill: the IMU cannot tell a uniformly moving belt from still ground, so its
+/// strides are the overground ones; the mocap sees the standing foot move with the belt. `validate` finds
+/// the belt, says so, measures the reference over the belt, and gets the overground reference back.
+#[test]
+fn validate_measures_a_treadmill_trial_over_the_belt() {
+    let tmp = tempfile::tempdir().unwrap();
+    let c = simulate_one(tmp.path(), 8);
+    let p = Params::default();
+    let cals = [CalibrationMode::Optical];
+    let ground = validate::validate_cohort(&c, &cals, &p, &|| {}).unwrap();
+    assert!(report::all_warnings(&ground).iter().all(|w| !w.contains("treadmill")), "over ground");
+    assert_eq!(put_on_treadmill(tmp.path(), [0.05, -1.1]), 3, "the NW, TI and TO trials");
+    let belt = validate::validate_cohort(&load(tmp.path()), &cals, &p, &|| {}).unwrap();
+    let w: Vec<String> = report::all_warnings(&belt).into_iter().filter(|w| w.contains("treadmill:")).collect();
+    assert_eq!(w.len(), 3, "{w:#?}");
+    assert!(w.iter().all(|w| w.contains("1.10 m/s") && w.contains("−y") && w.contains("walkway")), "{w:#?}");
+    let key = |r: &fpalab::export::stride_table::StrideRow| (r.trial.clone(), r.stride);
+    let (mut same, mut straight_g, mut straight_b) = (0, 0, 0);
+    for g in &ground.steps {
+        let b = belt.steps.iter().find(|b| key(b) == key(g)).expect("the same IMU strides");
+        straight_g += g.excluded.is_empty() as usize;
+        straight_b += b.excluded.is_empty() as usize;
+        if let (true, true, Some(x), Some(y)) =
+            (g.excluded.is_empty(), b.excluded.is_empty(), g.fpa_optical_deg, b.fpa_optical_deg)
+        {
+            // The marker filter is linear: filtering p + v·t gives the filtered p + v·t, so over the belt the
+            // reference is the overground one up to the filter's edges and the 1 µm rounding of the file.
+            assert!((x - y).abs() < 0.05, "{} stride {}: {x} vs {y}", g.trial, g.stride);
+            same += 1;
+        }
+    }
+    assert_eq!(ground.steps.len(), belt.steps.len());
+    // No walkway on a treadmill: every stride straight over ground is straight on the belt.
+    assert!(same >= 6 && same == straight_g && straight_b >= straight_g, "{same} {straight_g} {straight_b}");
+}

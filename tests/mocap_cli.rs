@@ -71,6 +71,7 @@ fn a_synthetic_walk_gives_its_fpa_and_the_lab_axis_angle_shows_the_heading() {
     let f = &feet[0];
     assert_eq!(f.markers.side, Side::Right);
     assert_eq!(f.markers.described, "heel RHEE → toe RTOE");
+    assert_eq!(f.belt_mps, None, "over ground a standing foot does not move");
     let straight: Vec<_> = f.strides.iter().filter(|s| s.excluded.is_empty()).collect();
     // 7 foot-flat phases → 6 strides; the last foot-flat phase ends in the turn.
     assert!(straight.len() >= 4, "{:?}", f.strides);
@@ -95,6 +96,99 @@ fn a_synthetic_walk_gives_its_fpa_and_the_lab_axis_angle_shows_the_heading() {
     let feet = mocap::analyze(&rec, Some(Side::Right), None, None, Some(&lab), &Params::default()).unwrap();
     assert!(feet[0].strides.iter().any(|s| s.excluded.contains(&"outside-walkway")));
     assert!(feet[0].strides.iter().any(|s| !s.excluded.contains(&"outside-walkway")));
+}
+
+/// The overground `walk` seen in a treadmill lab: every position minus the distance the belt has carried the
+/// walker, ∫ v(t) dt along the walking direction, with a belt speed fluctuating by ±`ripple` (a real belt's
+/// speed varies by a few per cent with each foot strike).
+fn on_treadmill(rec: &MocapRecording, heading_deg: f64, ripple: f64) -> (MocapRecording, f64) {
+    let dir = Rotation3::from_axis_angle(&Vector3::z_axis(), heading_deg.to_radians()) * Vector3::y();
+    // The walker's mean speed over the six strides: 1.3 m every 1.1 s.
+    let speed = 1.3 / 1.1;
+    let mut out = rec.clone();
+    let dt = 1.0 / rec.rate_hz;
+    let mut carried = Vec::with_capacity(rec.len());
+    let mut d = 0.0;
+    for &t in &rec.time_s {
+        carried.push(d);
+        d += speed * (1.0 + ripple * (2.0 * std::f64::consts::PI * t / 0.55).sin()) * dt;
+    }
+    for m in &mut out.markers {
+        for (p, d) in m.positions_m.iter_mut().zip(&carried) {
+            if let Some(p) = p {
+                *p -= dir * *d;
+            }
+        }
+    }
+    (out, speed)
+}
+
+#[test]
+fn a_treadmill_walk_is_measured_over_the_belt() {
+    for (heading, ripple) in [(0.0, 0.0), (5.0, 0.0), (0.0, 0.04), (-30.0, 0.03)] {
+        let (rec, speed) = on_treadmill(&walk(8.0, heading), heading, ripple);
+        let feet = mocap::analyze(&rec, None, None, None, None, &Params::default()).unwrap();
+        let f = &feet[0];
+        // The belt carries the standing foot backwards at the walking speed.
+        let belt = f.belt_mps.unwrap_or_else(|| panic!("heading {heading}, ripple {ripple}: no treadmill found"));
+        let dir = Rotation3::from_axis_angle(&Vector3::z_axis(), heading.to_radians()) * Vector3::y();
+        assert!((belt + dir * speed).norm() < 0.03 + ripple * speed, "{heading} {ripple}: belt {belt:?}");
+        let straight: Vec<_> = f.strides.iter().filter(|s| s.excluded.is_empty()).collect();
+        assert!(straight.len() >= 4, "{heading} {ripple}: {:?}", f.strides);
+        for s in &straight {
+            // The belt's ripple runs along the walking direction: it changes a stride's length over the belt,
+            // not its direction, so the FPA is as exact as over ground.
+            assert!((s.fpa_deg.unwrap() - 8.0).abs() < 0.05, "{heading} {ripple}: {s:?}");
+            assert!((s.length_m.unwrap() - 1.3).abs() < 0.05 + ripple, "{heading} {ripple}: {s:?}");
+        }
+        let text = mocap::text_report(&rec, &feet, true);
+        assert!(text.contains("treadmill:") && text.contains("--walkway is not applied"), "{text}");
+    }
+    // Detection off: the same file gives no strides (the heel never stands still).
+    let (rec, _) = on_treadmill(&walk(8.0, 0.0), 0.0, 0.0);
+    let mut p = Params::default();
+    p.validation.treadmill_detection = false;
+    let feet = mocap::analyze(&rec, None, None, None, None, &p).unwrap();
+    assert_eq!(feet[0].belt_mps, None);
+    assert!(feet[0].strides.iter().all(|s| !s.excluded.is_empty()), "{:?}", feet[0].strides);
+}
+
+/// A real treadmill trial (gaitalytics' test file, Vicon Plug-in Gait markers and outputs, 100 Hz, 12 s; MIT,
+/// `tests/data/c3d/LICENSE-gaitalytics`): fpalab's FPA over the belt beside Vicon's own foot progression angle.
+#[test]
+fn real_treadmill_c3d_beside_vicons_foot_progression() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d/gaitalytics_treadmill_events.c3d");
+    let rec = mocap::read(&path, false, None, "mm").unwrap();
+    let feet = mocap::analyze(&rec, None, None, None, None, &Params::default()).unwrap();
+    assert_eq!(feet.len(), 2);
+    for f in &feet {
+        let side = f.markers.side.as_str();
+        let belt = f.belt_mps.unwrap_or_else(|| panic!("{side}: the treadmill is not found"));
+        // Seen: 1.09 / 1.08 m/s along +y (the walker faces −y).
+        assert!(belt.y > 1.0 && belt.y < 1.2 && belt.x.abs() < 0.05, "{side}: {belt:?}");
+        let (_, pig) = f.pig.as_ref().expect("the file holds PiG foot progression angles");
+        let pairs: Vec<(f64, f64)> = f
+            .strides
+            .iter()
+            .zip(pig)
+            .filter(|(s, _)| s.excluded.is_empty())
+            .filter_map(|(s, p)| Some((s.fpa_deg?, (*p)?)))
+            .collect();
+        // 12 s at 1.1 s a stride: 9 left and 10 right strides seen, all straight.
+        assert!(pairs.len() >= 8, "{side}: {:?}", f.strides);
+        for s in &f.strides {
+            assert!(s.length_m.is_some_and(|l| (1.1..1.4).contains(&l)), "{side}: {s:?}");
+        }
+        let d: Vec<f64> = pairs.iter().map(|(a, b)| a - b).collect();
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (d.len() - 1) as f64).sqrt();
+        println!("{side}: {} strides, fpalab − PiG mean {mean:.2}° SD {sd:.2}°, belt {belt:?}", d.len());
+        // Seen: −0.75 ± 0.95° (left), −0.41 ± 1.47° (right); both toe out by 10–21°. Measured in the lab frame
+        // (no belt frame) the strides are never found, and a wrong belt direction would turn every FPA by the
+        // error's angle.
+        assert!(mean.abs() < 1.5 && sd < 2.5, "{side}: {d:?}");
+        assert!(pairs.iter().all(|(a, b)| *a > 5.0 && *b > 5.0), "{side}: {pairs:?}");
+    }
 }
 
 #[test]
@@ -128,6 +222,7 @@ fn plug_in_gait_c3d_beside_vicons_foot_progression() {
     assert_eq!(feet.len(), 2);
     let mut diffs = Vec::new();
     for f in &feet {
+        assert_eq!(f.belt_mps, None, "an overground walk is no treadmill");
         let s = if f.markers.side == Side::Left { "L" } else { "R" };
         assert_eq!(f.markers.described, format!("heel {s}HEE → toe {s}TOE"));
         let (name, pig) = f.pig.as_ref().expect("the file holds PiG foot progression angles");
@@ -195,6 +290,7 @@ fn qtm_trial_of_the_sample_session_against_the_simulated_truth() {
     let rec = mocap::read(&root.join("nw.tsv"), true, None, "mm").unwrap();
     let feet = mocap::analyze(&rec, Some(Side::Right), Some("HEE"), None, None, &Params::default()).unwrap();
     assert_eq!(feet[0].markers.described, "heel HEE → midpoint of FM1 and FM5");
+    assert_eq!(feet[0].belt_mps, None, "an overground walkway with turns is no treadmill");
     let truth = std::fs::read_to_string(root.join("truth/NW.csv")).unwrap();
     let rows: Vec<Vec<&str>> =
         truth.lines().filter(|l| !l.starts_with('#')).skip(1).map(|l| l.split(',').collect()).collect();
@@ -232,6 +328,7 @@ fn gaitmap_marker_csv_both_feet() {
     for (f, range) in feet.iter().zip([(6.0, 14.0), (3.0, 9.0)]) {
         let s = if f.markers.side == Side::Left { "L" } else { "R" };
         assert_eq!(f.markers.described, format!("heel {s}_FCC → toe {s}_TOE"));
+        assert_eq!(f.belt_mps, None, "gaitmap's walk is overground");
         let mut v: Vec<f64> = f.strides.iter().filter(|s| s.excluded.is_empty()).filter_map(|s| s.fpa_deg).collect();
         v.sort_by(f64::total_cmp);
         assert!(v.len() >= 10, "{} straight strides", v.len());

@@ -16,6 +16,11 @@ use std::path::{Path, PathBuf};
 /// horizontal, toe-out positive (thesis §8.3.1, as `fpalab validate` computes its reference). Strides are
 /// flagged as `validate` excludes them: turning, before a turn, outside the walkway (with --walkway).
 ///
+/// Treadmill recordings are found by themselves (`validation.treadmill_detection`): when a foot standing on
+/// the ground moves (faster than `validation.treadmill_min_belt_speed_mps`), the markers are seen from the belt
+/// (positions − belt velocity × t) and the strides are measured over the belt; the report says so and gives
+/// the belt's speed and direction. --walkway is then not applied.
+///
 /// When the C3D holds Vicon Plug-in Gait's `LFootProgressAngles` / `RFootProgressAngles` (or `…V`), their Z
 /// component at each stride's first mid-stance is printed beside fpalab's, sign turned to toe-out positive,
 /// with the difference. PiG measures the foot (ankle joint centre → toe, with the static trial's offsets)
@@ -156,6 +161,23 @@ pub struct FootResult {
     /// PiG point name and its foot progression angle converted to toe-out positive (−Z), degrees, at each
     /// stride's start frame.
     pub pig: Option<(String, Vec<Option<f64>>)>,
+    /// A treadmill recording: the belt velocity (lab frame, horizontal, m/s,
+    /// [`mocap::treadmill_belt_velocity_mps`]); the strides were then found in the belt frame.
+    pub belt_mps: Option<nalgebra::Vector3<f64>>,
+}
+
+impl FootResult {
+    /// The treadmill line of the report (`None` over ground).
+    pub fn treadmill_note(&self, walkway_given: bool) -> Option<String> {
+        self.belt_mps.map(|b| {
+            format!(
+                "treadmill: the standing foot moves with a belt at {}; strides and FPAs are measured over the belt \
+(markers − belt velocity × t){}",
+                mocap::describe_belt(&b),
+                if walkway_given { "; --walkway is not applied" } else { "" }
+            )
+        })
+    }
 }
 
 /// Analyse the feet of a recording (both, or `side`).
@@ -188,12 +210,17 @@ pub fn analyze(
                 || fm.names.fifth_metatarsal.as_deref() == Some(n)
         });
         let track = mocap::foot_track(&filtered, &fm.names, (0.5, 0.5)).map_err(anyhow::Error::msg)?;
+        let belt_mps = mocap::treadmill_belt_velocity_mps(&track, params);
+        let (track, lab) = match &belt_mps {
+            Some(b) => (mocap::in_belt_frame(&track, b), None),
+            None => (track, lab),
+        };
         let strides = mocap::optical_strides(&track, s, lab, params);
         let pig = mocap::pig_foot_progression_deg(rec, s).map(|(name, v)| {
             let at = strides.iter().map(|st| v.get(st.start_frame).copied().flatten().map(|z| -z)).collect();
             (name, at)
         });
-        out.push(FootResult { markers: fm, strides, pig });
+        out.push(FootResult { markers: fm, strides, pig, belt_mps });
     }
     if out.is_empty() {
         bail!("{}", errors.join("; "));
@@ -234,12 +261,15 @@ offsets, against the lab progression axis.
 diff_deg = fpa_deg - pig_deg; lab_axis_deg - fpa_deg is the stride direction's deviation from the lab axis.";
 
 /// The table `fpalab mocap` prints.
-pub fn text_report(rec: &MocapRecording, feet: &[FootResult]) -> String {
+pub fn text_report(rec: &MocapRecording, feet: &[FootResult], walkway_given: bool) -> String {
     let mut s = crate::cli::inspect::warning_lines(&rec.metadata);
     let _ =
         writeln!(s, "{} ({}, {} Hz, {} frames)", rec.source.path.display(), rec.source.format, rec.rate_hz, rec.len());
     for f in feet {
         let _ = writeln!(s, "\n{} foot: {}, {} strides", f.markers.side.as_str(), f.markers.described, f.strides.len());
+        if let Some(t) = f.treadmill_note(walkway_given) {
+            let _ = writeln!(s, "{t}");
+        }
         let pig = f.pig.as_ref();
         let _ = writeln!(
             s,
@@ -289,7 +319,7 @@ pub fn text_report(rec: &MocapRecording, feet: &[FootResult]) -> String {
 }
 
 /// The tidy CSV: `#` lines (file, markers, definitions, parameters), one row per stride.
-pub fn csv(rec: &MocapRecording, feet: &[FootResult], params: &Params) -> String {
+pub fn csv(rec: &MocapRecording, feet: &[FootResult], params: &Params, walkway_given: bool) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# fpalab mocap {} ({}, {} Hz)", rec.source.path.display(), rec.source.format, rec.rate_hz);
     for w in crate::io::reader_warnings(&rec.source, &rec.metadata) {
@@ -297,6 +327,9 @@ pub fn csv(rec: &MocapRecording, feet: &[FootResult], params: &Params) -> String
     }
     for f in feet {
         let _ = writeln!(s, "# {} foot: {}", f.markers.side.as_str(), f.markers.described);
+        if let Some(t) = f.treadmill_note(walkway_given) {
+            let _ = writeln!(s, "# {} foot: {t}", f.markers.side.as_str());
+        }
     }
     for l in DEFINITIONS.lines() {
         let _ = writeln!(s, "# {l}");
@@ -341,14 +374,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let feet = analyze(&rec, args.side, args.heel.as_deref(), args.toe.as_deref(), lab.as_ref(), &params)?;
     match &args.files.out {
         Some(out) => {
-            crate::export::write_file(out, csv(&rec, &feet, &params).as_bytes(), args.files.force)?;
+            crate::export::write_file(out, csv(&rec, &feet, &params, lab.is_some()).as_bytes(), args.files.force)?;
             let n: usize = feet.iter().map(|f| f.strides.len()).sum();
             eprintln!("wrote {n} strides of {} foot/feet to {}", feet.len(), out.display());
             for w in crate::io::reader_warnings(&rec.source, &rec.metadata) {
                 eprintln!("warning: {w}");
             }
         }
-        None => print!("{}", text_report(&rec, &feet)),
+        None => print!("{}", text_report(&rec, &feet, lab.is_some())),
     }
     Ok(())
 }

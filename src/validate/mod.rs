@@ -23,7 +23,7 @@ use crate::analysis::{self, CalibrationData};
 use crate::error::Result;
 use crate::estimate::{self, Estimate};
 use crate::mocap;
-use crate::model::{Cohort, MarkerNames, MarkerTrajectory, MocapRecording, Session, TrialSpec};
+use crate::model::{Cohort, LabSettings, MarkerNames, MarkerTrajectory, MocapRecording, Session, TrialSpec};
 use crate::params::{CalibrationMode, Params};
 use matching::{Exclusion, MocapContext};
 use rayon::prelude::*;
@@ -529,10 +529,26 @@ fn validate_trial(
                     no_optical(strides.len(), Exclusion::MarkerGap)
                 }
                 Ok(track) => {
+                    // A treadmill: the markers seen from the belt, as the IMU integrates them; no walkway.
+                    let belt = mocap::treadmill_belt_velocity_mps(&track, params);
+                    let track = match &belt {
+                        Some(b) => {
+                            report.warnings.push(format!(
+                                "treadmill: the standing foot moves with a belt at {}; the mocap reference is \
+measured over the belt (markers − belt velocity × t) and the walkway limits are not applied",
+                                mocap::describe_belt(b)
+                            ));
+                            mocap::in_belt_frame(&track, b)
+                        }
+                        None => track,
+                    };
                     let stances = mocap::mocap_stances(&track, params);
                     report.n_mocap_stances = stances.len();
                     let turning = mocap::turning_frames(&track, params);
-                    let lab = walkway::resolve(&session.lab, &track, &turning, &stances);
+                    let lab = match belt {
+                        Some(_) => LabSettings::fixed(f64::NEG_INFINITY, f64::INFINITY, session.lab.walkway_axis),
+                        None => walkway::resolve(&session.lab, &track, &turning, &stances),
+                    };
                     // The IMU mid-stances: every stride's start and the last one's end.
                     let imu_mid_s: Vec<f64> =
                         strides.iter().map(|s| s.t_start_s).chain(strides.last().map(|s| s.t_end_s)).collect();

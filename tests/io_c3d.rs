@@ -149,6 +149,20 @@ fn group(p: Proc, gid: i8, name: &str) -> Vec<u8> {
 }
 
 fn build(p: Proc, float: bool, units: &str, pts: &[[f32; 4]], n_frames: usize, events: &[(f32, &str)]) -> Vec<u8> {
+    build_with(p, float, units, pts, n_frames, events, &[])
+}
+
+/// As [`build`], with more parameters (`extra`: group and parameter entries written after the others). More
+/// than 65535 frames saturate the header's 16-bit frame count at 65535, as writers do.
+fn build_with(
+    p: Proc,
+    float: bool,
+    units: &str,
+    pts: &[[f32; 4]],
+    n_frames: usize,
+    events: &[(f32, &str)],
+    extra: &[Vec<u8>],
+) -> Vec<u8> {
     let n_points = pts.len() / n_frames;
     let scale: f32 = if float { -0.1 } else { 0.1 };
     let mut h = vec![0u8; 512];
@@ -156,7 +170,7 @@ fn build(p: Proc, float: bool, units: &str, pts: &[[f32; 4]], n_frames: usize, e
     h[1] = 0x50;
     h[2..4].copy_from_slice(&i16b(p, n_points as i16));
     h[6..8].copy_from_slice(&i16b(p, 1));
-    h[8..10].copy_from_slice(&i16b(p, n_frames as i16));
+    h[8..10].copy_from_slice(&i16b(p, n_frames.min(65535) as u16 as i16));
     h[12..16].copy_from_slice(&f32b(p, scale));
     h[16..18].copy_from_slice(&i16b(p, 4));
     h[20..24].copy_from_slice(&f32b(p, 100.0));
@@ -177,8 +191,14 @@ fn build(p: Proc, float: bool, units: &str, pts: &[[f32; 4]], n_frames: usize, e
         let l: String = events.iter().map(|e| format!("{:<4}", e.1)).collect();
         ps.extend(param(p, 2, "LABELS", -1, &[4, events.len() as u8], l.as_bytes()));
     }
+    for e in extra {
+        ps.extend_from_slice(e);
+    }
     ps.extend([0u8, 0]);
-    ps.resize(1024, 0);
+    let blocks = ps.len().div_ceil(512).max(2);
+    ps[2] = blocks as u8;
+    ps.resize(blocks * 512, 0);
+    h[16..18].copy_from_slice(&i16b(p, (2 + blocks) as i16));
     let mut d = Vec::new();
     for q in pts {
         if float {
@@ -347,4 +367,173 @@ fn every_real_c3d_with_markers_reads() {
         n += 1;
     }
     assert!(n >= 5, "{n} files");
+}
+
+#[test]
+fn more_than_65535_frames_from_long_frames_or_the_trial_fields() {
+    // 70 000 frames of one point; the header's count saturates at 65535.
+    let n = 70_000;
+    let pts: Vec<[f32; 4]> = (0..n).map(|k| [k as f32 / 100.0, 1.0, 2.0, 1.0]).collect();
+    let p = Proc::Intel;
+    let long = [group(p, 3, "POINT2"), param(p, 1, "LONG_FRAMES", 4, &[], &f32b(p, n as f32))];
+    let lo = |v: usize| [i16b(p, (v % 65536) as u16 as i16), i16b(p, (v / 65536) as i16)].concat();
+    let trial = [
+        group(p, 4, "TRIAL"),
+        param(p, 4, "ACTUAL_START_FIELD", 2, &[2], &lo(1)),
+        param(p, 4, "ACTUAL_END_FIELD", 2, &[2], &lo(n)),
+    ];
+    for extra in [&long[1..], &trial[..]] {
+        let bytes = build_with(p, true, "mm", &pts, n, &[], extra);
+        let r = io::parse_mocap(Path::new("long.c3d"), &bytes).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(r.len(), n);
+        let last = r.markers[0].positions_m[n - 1].unwrap();
+        assert!((last.x - (n - 1) as f64 / 100.0 * 1e-3).abs() < 1e-6, "{last:?}");
+    }
+    // Without either, the 16-bit count is all the file says: 65535 frames.
+    let bytes = build_with(p, true, "mm", &pts, n, &[], &[]);
+    assert_eq!(io::parse_mocap(Path::new("long.c3d"), &bytes).unwrap().len(), 65535);
+}
+
+/// A C3D with no points and an IMU in its analog channels: `labels` and `units` per channel, `per_frame`
+/// analog samples per 100 Hz frame, `values[sample][channel]` as stored (integer storage: rounded to i16, read
+/// back as (raw − offset) × scale, `(scale, offset)`).
+fn build_analog(
+    p: Proc,
+    float: bool,
+    labels: &[&str],
+    units: &[&str],
+    per_frame: usize,
+    (scale, offset): (f32, i16),
+    values: &[Vec<f32>],
+) -> Vec<u8> {
+    let n_ch = labels.len();
+    let n_frames = values.len() / per_frame;
+    let mut h = vec![0u8; 512];
+    h[0] = 2;
+    h[1] = 0x50;
+    h[4..6].copy_from_slice(&i16b(p, (n_ch * per_frame) as i16));
+    h[6..8].copy_from_slice(&i16b(p, 1));
+    h[8..10].copy_from_slice(&i16b(p, n_frames as i16));
+    let pscale: f32 = if float { -1.0 } else { 1.0 };
+    h[12..16].copy_from_slice(&f32b(p, pscale));
+    h[16..18].copy_from_slice(&i16b(p, 4));
+    h[20..24].copy_from_slice(&f32b(p, 100.0));
+    let mut ps =
+        vec![0u8, 0x50, 2, 83 + [Proc::Intel, Proc::Dec, Proc::Mips].iter().position(|&q| q == p).unwrap() as u8 + 1];
+    ps.extend(group(p, 1, "POINT"));
+    ps.extend(param(p, 1, "USED", 2, &[], &i16b(p, 0)));
+    ps.extend(param(p, 1, "SCALE", 4, &[], &f32b(p, pscale)));
+    ps.extend(param(p, 1, "RATE", 4, &[], &f32b(p, 100.0)));
+    ps.extend(group(p, 2, "ANALOG"));
+    ps.extend(param(p, 2, "USED", 2, &[], &i16b(p, n_ch as i16)));
+    ps.extend(param(p, 2, "RATE", 4, &[], &f32b(p, 100.0 * per_frame as f32)));
+    let w = labels.iter().map(|l| l.len()).max().unwrap();
+    let l: String = labels.iter().map(|s| format!("{s:<w$}")).collect();
+    ps.extend(param(p, 2, "LABELS", -1, &[w as u8, n_ch as u8], l.as_bytes()));
+    // Units in Latin-1, as Nexus writes them (`mm/s²` with ² = 0xB2).
+    let uw = units.iter().map(|u| u.chars().count()).max().unwrap();
+    let u: Vec<u8> =
+        units.iter().flat_map(|s| format!("{s:<uw$}").chars().map(|c| c as u8).collect::<Vec<u8>>()).collect();
+    ps.extend(param(p, 2, "UNITS", -1, &[uw as u8, n_ch as u8], &u));
+    let sc: Vec<u8> = (0..n_ch).flat_map(|_| f32b(p, scale)).collect();
+    ps.extend(param(p, 2, "SCALE", 4, &[n_ch as u8], &sc));
+    let off: Vec<u8> = (0..n_ch).flat_map(|_| i16b(p, offset)).collect();
+    ps.extend(param(p, 2, "OFFSET", 2, &[n_ch as u8], &off));
+    ps.extend(param(p, 2, "GEN_SCALE", 4, &[], &f32b(p, 1.0)));
+    ps.extend([0u8, 0]);
+    ps.resize(1024, 0);
+    let mut d = Vec::new();
+    for v in values.iter().flatten() {
+        if float {
+            d.extend(f32b(p, *v));
+        } else {
+            d.extend(i16b(p, v.round() as i16));
+        }
+    }
+    d.resize(d.len().div_ceil(512) * 512, 0);
+    [h, ps, d].concat()
+}
+
+#[test]
+fn an_imu_in_analog_channels_reads_as_an_imu() {
+    let labels = ["Global Angle.x", "accel.x", "accel.y", "accel.z", "gyro.x", "gyro.y", "gyro.z"];
+    // 3 frames × 4 samples: standing, z up, turning about z at a rate k.
+    let sample =
+        |k: usize, acc: [f32; 3], gyr: f32| -> Vec<f32> { vec![0.0, acc[0], acc[1], acc[2], 0.0, 0.0, gyr * k as f32] };
+    for p in [Proc::Intel, Proc::Dec, Proc::Mips] {
+        // Float storage, units as stated (g, deg/s): read in m/s² and rad/s, no warning.
+        let values: Vec<Vec<f32>> = (0..12).map(|k| sample(k, [0.0, 0.0, 1.0], 10.0)).collect();
+        let units = ["rad", "g", "g", "g", "deg/s", "deg/s", "deg/s"];
+        let bytes = build_analog(p, true, &labels, &units, 4, (1.0, 0), &values);
+        let r = io::parse_imu(Path::new("imu.c3d"), &bytes).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(r.len(), 12);
+        assert_eq!(r.sample_rate_hz, 400.0);
+        assert!((r.time_s[5] - 5.0 / 400.0).abs() < 1e-12);
+        let a = r.acc_s_mps2.as_ref().unwrap()[7];
+        assert!((a.z - 9.80665).abs() < 1e-5 && a.x.abs() < 1e-9, "{a:?}");
+        let g = r.gyr_s_radps.as_ref().unwrap()[3];
+        assert!((g.z - 30f64.to_radians()).abs() < 1e-6, "{g:?}");
+        assert!(r.metadata.keys().all(|k| !k.starts_with("warning.")), "{:?}", r.metadata);
+        // Integer storage with scale and offset; the accelerometer labelled mm/s² but holding m/s²
+        // (as Nexus writes a Blue Trident): read as m/s², with a warning.
+        let values: Vec<Vec<f32>> =
+            (0..12).map(|k| sample(k, [0.0, 0.0, 9.81 / 0.01], 1.0).iter().map(|v| v + 100.0).collect()).collect();
+        let units = ["rad", "mm/s²", "mm/s²", "mm/s²", "rad/s", "rad/s", "rad/s"];
+        let bytes = build_analog(p, false, &labels, &units, 4, (0.01, 100), &values);
+        let r = io::parse_imu(Path::new("imu.c3d"), &bytes).unwrap_or_else(|e| panic!("{e}"));
+        let a = r.acc_s_mps2.as_ref().unwrap()[0];
+        assert!((a.z - 9.81).abs() < 0.006 && a.x.abs() < 1e-9, "{a:?}");
+        let g = r.gyr_s_radps.as_ref().unwrap()[5];
+        assert!((g.z - 0.05).abs() < 1e-7, "{g:?}");
+        let w = &r.metadata["warning.units"];
+        assert!(w.contains("mm/s²") && w.contains("read as m/s²"), "{w}");
+        // Read as a mocap file, it says why there are no markers and where the IMU is.
+        let e = io::parse_mocap(Path::new("imu.c3d"), &bytes).unwrap_err().to_string();
+        assert!(e.contains("POINT:USED is 0") && e.contains("read as an IMU"), "{e}");
+    }
+    // No gyroscope: an error naming the channels it has.
+    let values: Vec<Vec<f32>> = (0..4).map(|_| vec![0.0, 0.0, 1.0]).collect();
+    let bytes =
+        build_analog(Proc::Intel, true, &["accel.x", "accel.y", "accel.z"], &["g", "g", "g"], 4, (1.0, 0), &values);
+    let e = io::parse_imu(Path::new("acc.c3d"), &bytes).unwrap_err().to_string();
+    assert!(e.contains("acc.c3d") && e.contains("gyroscope") && e.contains("`accel.z`"), "{e}");
+    // Two devices: named.
+    let labels2 = ["A:accel.x", "A:accel.y", "A:accel.z", "B:accel.x"];
+    let values: Vec<Vec<f32>> = (0..4).map(|_| vec![0.0, 0.0, 1.0, 0.0]).collect();
+    let bytes = build_analog(Proc::Intel, true, &labels2, &["g"; 4], 4, (1.0, 0), &values);
+    let e = io::parse_imu(Path::new("two.c3d"), &bytes).unwrap_err().to_string();
+    assert!(e.contains("several IMUs") && e.contains("`A`") && e.contains("`B`"), "{e}");
+}
+
+/// The real Blue Trident file (tests/data/c3d_imu/README.md): read as an IMU, its mislabelled accelerometer
+/// unit corrected, and walked through the estimator.
+#[test]
+fn a_real_blue_trident_c3d_reads_and_gives_strides() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/c3d_imu/bluetrident_leftfoot_walk.c3d");
+    let r = io::read_imu(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.source.format, "C3D");
+    assert_eq!((r.len(), r.sample_rate_hz), (16248, 1200.0));
+    assert!(r.metadata["warning.units"].contains("`mm/s²`"), "{:?}", r.metadata);
+    let (acc, gyr) = (r.acc_s_mps2.as_ref().unwrap(), r.gyr_s_radps.as_ref().unwrap());
+    // Standing for the first 0.4 s: |a| = 10.04 m/s² (the sensor reads 2 % high), |ω| < 0.2 rad/s.
+    let mean = acc[..480].iter().map(|a| a.norm()).sum::<f64>() / 480.0;
+    assert!((mean - 10.04).abs() < 0.1, "{mean}");
+    for k in 0..480 {
+        assert!((acc[k].norm() - 10.04).abs() < 1.5 && gyr[k].norm() < 0.2, "sample {k}: {:?} {:?}", acc[k], gyr[k]);
+    }
+    // Walking: a foot swings at up to ≈ 10 rad/s (deg/s read as rad/s would be 57× that).
+    let max_w = gyr.iter().map(|w| w.norm()).fold(0.0, f64::max);
+    assert!((5.0..15.0).contains(&max_w), "{max_w}");
+    let text = fpalab::cli::inspect::report(&fpalab::cli::inspect::Args::new(&path)).unwrap();
+    assert!(text.contains("IMU in analog channels") && text.contains("orientation estimated by fpalab"), "{text}");
+    // The estimator finds the walk's strides (sensor frame taken as the foot frame: this file has no
+    // calibration trial and its still periods last 0.5 s, shorter than the walking calibration asks for).
+    let mut params = fpalab::params::Params::default();
+    params.calibration = fpalab::params::CalibrationMode::None;
+    let t = fpalab::analysis::analyze_recording(&path, r, fpalab::model::Side::Left, &params).unwrap();
+    let strides = &t.estimate.strides;
+    // Seen: 11 strides, 9 with a trajectory FPA, lengths up to 1.6 m (two merged strides 2–3 m).
+    assert!(strides.len() >= 8, "{} strides", strides.len());
+    let long: Vec<f64> = strides.iter().map(|s| s.stride_length_m).filter(|l| *l > 1.2).collect();
+    assert!(long.len() >= 4 && long.iter().all(|l| *l < 3.5), "{long:?}");
 }

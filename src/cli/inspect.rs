@@ -83,7 +83,14 @@ pub fn report(args: &Args) -> crate::Result<String> {
     let bytes = std::fs::read(path).map_err(|e| crate::Error::file(path, format!("cannot read the file: {e}")))?;
     if io::c3d::looks_like_c3d(&bytes) {
         let opts = io::c3d::C3dOptions { strict: args.strict };
-        return Ok(describe_mocap(&io::c3d::parse_with(path, &bytes, &opts)?, args.max_list));
+        return match io::c3d::parse_with(path, &bytes, &opts) {
+            Ok(rec) => Ok(describe_mocap(&rec, args.max_list)),
+            // No markers, an IMU in the analog channels (Vicon Blue Trident through Nexus): describe the IMU.
+            Err(_) if io::c3d::has_imu_channels(path, &bytes) => {
+                Ok(describe_imu(&io::c3d::parse_imu(path, &bytes)?, args.max_list))
+            }
+            Err(e) => Err(e),
+        };
     }
     if args.marker_names.is_some() || args.rate_hz.is_some() {
         let opts =

@@ -19,7 +19,7 @@
 //! start; [`MocapEvent::frame`] stays the file's absolute frame number).
 
 use crate::error::{Error, Result};
-use crate::model::{MarkerTrajectory, MocapEvent, MocapRecording, SourceInfo};
+use crate::model::{ImuRecording, MarkerTrajectory, MocapEvent, MocapRecording, SourceInfo};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -254,18 +254,41 @@ fn param_strings(rd: &Rd, p: &Param) -> Result<Vec<String>> {
     let w = p.dims.first().copied().unwrap_or(raw.len()).max(1);
     Ok(raw
         .chunks(w)
-        .map(|c| String::from_utf8_lossy(c).trim_matches(|ch: char| ch == '\0' || ch.is_whitespace()).to_string())
+        .map(|c| {
+            // C3D strings are ASCII; writers put Latin-1 in some (Nexus: `mm/s²` with ² = 0xB2).
+            let text = match std::str::from_utf8(c) {
+                Ok(t) => t.to_string(),
+                Err(_) => c.iter().map(|&b| b as char).collect(),
+            };
+            text.trim_matches(|ch: char| ch == '\0' || ch.is_whitespace()).to_string()
+        })
         .collect())
 }
 
-/// Parse C3D bytes; `path` is used in messages only. A file cut short is read up to its last complete
-/// frame, with a warning (see [`C3dOptions`]; [`parse_with`] with `strict` refuses it).
-pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
-    parse_with(path, bytes, &C3dOptions::default())
+/// Where a C3D file's frames are and how they are stored: the header and parameters both readers need.
+struct Layout<'a> {
+    rd: Rd<'a>,
+    params: Params,
+    proc: Processor,
+    n_points: usize,
+    /// Analog values per frame (header word 3: channels × analog samples per frame).
+    h_analog_per_frame: usize,
+    h_first: usize,
+    scale: f64,
+    rate: f64,
+    float: bool,
+    word: usize,
+    frame_bytes: usize,
+    data_at: usize,
+    /// Complete frames in the data (fewer than `declared_frames` in a file cut short).
+    n_frames: usize,
+    declared_frames: usize,
+    warnings: Vec<(&'static str, String)>,
 }
 
-/// Parse C3D bytes with explicit options; `path` is used in messages only.
-pub fn parse_with(path: &Path, bytes: &[u8], opts: &C3dOptions) -> Result<MocapRecording> {
+/// Header, processor format, parameters and frame layout of a C3D file (shared by [`parse_with`] and
+/// [`parse_imu`]).
+fn layout<'a>(path: &'a Path, bytes: &'a [u8], opts: &C3dOptions) -> Result<Layout<'a>> {
     if bytes.is_empty() {
         return Err(Error::file(path, "the file is empty: expected a C3D file"));
     }
@@ -349,11 +372,32 @@ pub fn parse_with(path: &Path, bytes: &[u8], opts: &C3dOptions) -> Result<MocapR
         Some(v) if v < 0.0 => (v as i64 as i16 as u16) as usize,
         _ => n_frames_header,
     };
+    // More than 65535 frames: the 16-bit header and POINT:FRAMES cannot hold the count; writers give it in
+    // POINT:LONG_FRAMES (a float) or TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD (two 16-bit words each,
+    // low word first).
+    let long_frames = param_first(&rd, &params, "POINT", "LONG_FRAMES")?
+        .filter(|v| v.is_finite() && *v >= 1.0 && *v < 1e9)
+        .map(|v| v as usize);
+    let field = |n: &str| -> Result<Option<usize>> {
+        Ok(match get(&params, "TRIAL", n) {
+            Some(p) if p.ty == 2 && p.len >= 4 => {
+                let w = param_f64s(&rd, p)?;
+                Some((w[0] as i64 as i16 as u16) as usize + ((w[1] as i64 as i16 as u16) as usize) * 65536)
+            }
+            _ => None,
+        })
+    };
+    let trial_frames = match (field("ACTUAL_START_FIELD")?, field("ACTUAL_END_FIELD")?) {
+        (Some(a), Some(b)) if b >= a && a >= 1 => Some(b - a + 1),
+        _ => None,
+    };
+    // Only when the 16-bit counts are saturated (a file with fewer frames may carry stale trial fields).
+    let n_frames = match long_frames.into_iter().chain(trial_frames).max() {
+        Some(l) if l > n_frames && n_frames >= 65535 => l,
+        _ => n_frames,
+    };
     if n_frames == 0 {
         return Err(Error::file(path, "the file holds no frames (first frame after last frame)"));
-    }
-    if n_points == 0 {
-        return Err(Error::file(path, "POINT:USED is 0: the file holds no marker trajectories"));
     }
     let float = scale < 0.0;
     let word = if float { 4 } else { 2 };
@@ -396,6 +440,61 @@ pub fn parse_with(path: &Path, bytes: &[u8], opts: &C3dOptions) -> Result<MocapR
         n_frames = have;
     }
 
+    Ok(Layout {
+        rd,
+        params,
+        proc,
+        n_points,
+        h_analog_per_frame,
+        h_first,
+        scale,
+        rate,
+        float,
+        word,
+        frame_bytes,
+        data_at,
+        n_frames,
+        declared_frames,
+        warnings,
+    })
+}
+
+/// Parse C3D bytes; `path` is used in messages only. A file cut short is read up to its last complete
+/// frame, with a warning (see [`C3dOptions`]; [`parse_with`] with `strict` refuses it).
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<MocapRecording> {
+    parse_with(path, bytes, &C3dOptions::default())
+}
+
+/// Parse C3D bytes with explicit options; `path` is used in messages only.
+pub fn parse_with(path: &Path, bytes: &[u8], opts: &C3dOptions) -> Result<MocapRecording> {
+    let Layout {
+        rd,
+        params,
+        proc,
+        n_points,
+        h_analog_per_frame,
+        h_first,
+        scale,
+        rate,
+        float,
+        word,
+        frame_bytes,
+        data_at,
+        n_frames,
+        declared_frames,
+        mut warnings,
+    } = layout(path, bytes, opts)?;
+    if n_points == 0 {
+        return Err(Error::file(
+            path,
+            if h_analog_per_frame > 0 {
+                "POINT:USED is 0: the file holds no marker trajectories, only analog channels (an IMU exported to \
+                 C3D is read as an IMU: `fpalab inspect`/`analyze` it)"
+            } else {
+                "POINT:USED is 0: the file holds no marker trajectories"
+            },
+        ));
+    }
     // Labels: POINT:LABELS, LABELS2, … (more labels than points is common; take the first n_points).
     let mut labels: Vec<String> = Vec::new();
     for key in ["LABELS", "LABELS2", "LABELS3", "LABELS4"] {
@@ -537,6 +636,292 @@ pub fn parse_with(path: &Path, bytes: &[u8], opts: &C3dOptions) -> Result<MocapR
         }
     }
     Ok(rec)
+}
+
+/// One inertial quantity of an IMU exported to C3D analog channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Inertial {
+    Acc,
+    Gyr,
+    Mag,
+}
+
+/// The quantity and axis (0 = x) an analog channel label names, as IMU exports to C3D write them: Vicon Blue
+/// Trident through Nexus `accel.x`, `gyro.y`, `mag.z` (also with a `Device:` prefix), and the usual spellings
+/// `Acc_X`, `ACCX`, `Gyr X`, `gyroscope.z`, `Accelerometer_X`, … `None`: not an accelerometer, gyroscope or
+/// magnetometer axis (the Blue Trident's `HighG` and `Global Angle` channels are not read).
+fn inertial_channel(label: &str) -> Option<(String, Inertial, usize)> {
+    let l = label.trim();
+    let (prefix, name) = match l.rfind(':') {
+        Some(k) => (l[..k].trim().to_string(), &l[k + 1..]),
+        None => (String::new(), l),
+    };
+    let n = name.trim().to_ascii_lowercase();
+    let axis = match n.chars().last()? {
+        'x' => 0,
+        'y' => 1,
+        'z' => 2,
+        _ => return None,
+    };
+    let base = n[..n.len() - 1].trim_end_matches(['.', '_', ' ', '-']);
+    let what = match base {
+        "acc" | "accel" | "accelerometer" | "acceleration" => Inertial::Acc,
+        "gyr" | "gyro" | "gyroscope" | "angular velocity" | "angularvelocity" => Inertial::Gyr,
+        "mag" | "magnetometer" | "magnetic field" => Inertial::Mag,
+        _ => return None,
+    };
+    Some((prefix, what, axis))
+}
+
+/// Analog channel labels (`ANALOG:LABELS`, `LABELS2`, …) and units of a C3D file.
+fn analog_labels(rd: &Rd, params: &Params, key: &str) -> Result<Vec<String>> {
+    let mut v = Vec::new();
+    for k in std::iter::once(key.to_string()).chain((2..=99).map(|i| format!("{key}{i}"))) {
+        match get(params, "ANALOG", &k) {
+            Some(p) => v.extend(param_strings(rd, p)?),
+            None if k != key => break,
+            None => {}
+        }
+    }
+    Ok(v)
+}
+
+/// Whether a C3D file's analog channels hold an IMU (an accelerometer and a gyroscope, three axes each).
+pub fn has_imu_channels(path: &Path, bytes: &[u8]) -> bool {
+    let Ok(l) = layout(path, bytes, &C3dOptions::default()) else { return false };
+    let Ok(labels) = analog_labels(&l.rd, &l.params, "LABELS") else { return false };
+    let found: Vec<(String, Inertial, usize)> = labels.iter().filter_map(|s| inertial_channel(s)).collect();
+    [Inertial::Acc, Inertial::Gyr].iter().all(|w| (0..3).all(|a| found.iter().any(|f| f.1 == *w && f.2 == a)))
+}
+
+/// Median of the finite values of `v` (NaN when there are none).
+fn median_of(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let k = v.len() / 2;
+    *v.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
+/// An IMU exported to a C3D file's analog channels (a Vicon Blue Trident through Nexus: `accel.x/y/z`,
+/// `gyro.x/y/z`, `mag.x/y/z`), read as an [`ImuRecording`]: specific force in m/s², angular rate in rad/s,
+/// sensor frame S as the channels give it, magnetic field in the file's unit; one sample per analog sample
+/// (`ANALOG:RATE`), times from 0 s. Values are `(raw − ANALOG:OFFSET) × ANALOG:SCALE × ANALOG:GEN_SCALE`
+/// (offsets apply to integer storage only).
+///
+/// Units: `ANALOG:UNITS` per channel (`m/s²`, `mm/s²`, `g`; `rad/s`, `deg/s`). Real exports mislabel them
+/// (Nexus 2.12 writes the Blue Trident's accelerometer in m/s² under `mm/s²`), so the accelerometer's unit is
+/// checked against gravity: when the median |a| in the stated unit is not within 5–15 m/s² and one of m/s², g
+/// or mm/s² puts it there, that one is used and `warning.units` says so. A gyroscope unit that is not given
+/// is taken as rad/s, or deg/s when the largest rates exceed 50 (a foot turns at most ≈ 15 rad/s).
+/// Several IMUs in one file (channel labels with different `Device:` prefixes) are an error naming them.
+pub fn parse_imu(path: &Path, bytes: &[u8]) -> Result<ImuRecording> {
+    let l = layout(path, bytes, &C3dOptions::default())?;
+    let rd = &l.rd;
+    let labels = analog_labels(rd, &l.params, "LABELS")?;
+    let units = analog_labels(rd, &l.params, "UNITS")?;
+    let used = match param_first(rd, &l.params, "ANALOG", "USED")? {
+        Some(v) if v >= 0.0 => v as usize,
+        Some(v) => (v as i64 as i16 as u16) as usize,
+        None => labels.len(),
+    };
+    if used == 0 || l.h_analog_per_frame == 0 {
+        return Err(Error::file(path, "the C3D file holds no analog channels (ANALOG:USED is 0): no IMU to read"));
+    }
+    if l.h_analog_per_frame % used != 0 {
+        return Err(Error::file(
+            path,
+            format!(
+                "byte 4: {} analog values per frame is not a multiple of ANALOG:USED = {used} channels",
+                l.h_analog_per_frame
+            ),
+        ));
+    }
+    let per_frame = l.h_analog_per_frame / used;
+    let mut channels: [[Option<usize>; 3]; 3] = [[None; 3]; 3];
+    let mut devices: Vec<String> = Vec::new();
+    for (k, lab) in labels.iter().take(used).enumerate() {
+        if let Some((dev, what, axis)) = inertial_channel(lab) {
+            if !devices.contains(&dev) {
+                devices.push(dev.clone());
+            }
+            if devices.len() > 1 {
+                return Err(Error::file(
+                    path,
+                    format!(
+                        "the C3D file holds several IMUs ({}): fpalab reads one IMU a file; export one device",
+                        devices.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
+            let w = what as usize;
+            channels[w][axis].get_or_insert(k);
+        }
+    }
+    let want = |w: Inertial| -> Option<[usize; 3]> {
+        let c = channels[w as usize];
+        Some([c[0]?, c[1]?, c[2]?])
+    };
+    let (Some(acc_ch), Some(gyr_ch)) = (want(Inertial::Acc), want(Inertial::Gyr)) else {
+        return Err(Error::file(
+            path,
+            format!(
+                "no IMU in the C3D file's analog channels: expected accelerometer and gyroscope channels x, y, z \
+                 (e.g. `accel.x`, `gyro.x`); the channels are {}",
+                labels.iter().take(used).map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    };
+    let mag_ch = want(Inertial::Mag);
+    let scales = get(&l.params, "ANALOG", "SCALE").map(|p| param_f64s(rd, p)).transpose()?.unwrap_or_default();
+    let offsets = get(&l.params, "ANALOG", "OFFSET").map(|p| param_f64s(rd, p)).transpose()?.unwrap_or_default();
+    let gen = param_first(rd, &l.params, "ANALOG", "GEN_SCALE")?.filter(|g| g.is_finite() && *g != 0.0).unwrap_or(1.0);
+    let unsigned = get(&l.params, "ANALOG", "FORMAT")
+        .map(|p| param_strings(rd, p))
+        .transpose()?
+        .and_then(|v| v.into_iter().next())
+        .is_some_and(|f| f.eq_ignore_ascii_case("UNSIGNED"));
+    let analog_rate = param_first(rd, &l.params, "ANALOG", "RATE")?
+        .filter(|r| r.is_finite() && *r > 0.0)
+        .unwrap_or(l.rate * per_frame as f64);
+    let n = l.n_frames * per_frame;
+    let value = |frame: usize, sub: usize, ch: usize| -> f64 {
+        let at = l.data_at + frame * l.frame_bytes + (l.n_points * 4 + sub * used + ch) * l.word;
+        let b = &rd.b[at..at + l.word];
+        let raw = if l.float {
+            decode_f32(l.proc, [b[0], b[1], b[2], b[3]]) as f64
+        } else {
+            let a = [b[0], b[1]];
+            let v = if l.proc == Processor::Mips { i16::from_be_bytes(a) } else { i16::from_le_bytes(a) };
+            let v = if unsigned { v as u16 as f64 } else { v as f64 };
+            v - offsets.get(ch).copied().unwrap_or(0.0)
+        };
+        raw * scales.get(ch).copied().filter(|s| s.is_finite() && *s != 0.0).unwrap_or(1.0) * gen
+    };
+    let series = |ch: [usize; 3]| -> Vec<Vector3<f64>> {
+        let mut v = Vec::with_capacity(n);
+        for f in 0..l.n_frames {
+            for sub in 0..per_frame {
+                v.push(Vector3::new(value(f, sub, ch[0]), value(f, sub, ch[1]), value(f, sub, ch[2])));
+            }
+        }
+        v
+    };
+    let unit_of = |ch: usize| units.get(ch).map(|u| u.trim().to_string()).unwrap_or_default();
+    let mut warnings: Vec<(&str, String)> = l.warnings.clone();
+    let mut dialect = vec![
+        format!("processor {}", l.proc.name()),
+        if l.float { "float storage".into() } else { "integer storage".into() },
+        format!("IMU in analog channels: {used} channels, {per_frame} samples per frame at {analog_rate} Hz"),
+    ];
+    // Accelerometer unit, checked against gravity.
+    let mut acc = series(acc_ch);
+    let acc_unit = unit_of(acc_ch[0]);
+    let norm = acc_unit.to_ascii_lowercase().replace(['²', '^'], "2").replace(' ', "");
+    let stated = match norm.as_str() {
+        "m/s2" | "ms-2" | "m/s/s" => Some(1.0),
+        "mm/s2" => Some(1e-3),
+        "g" => Some(9.80665),
+        _ => None,
+    };
+    let med = median_of(acc.iter().map(|a| a.norm()).collect());
+    let plausible = |f: f64| (5.0..=15.0).contains(&(med * f));
+    let factor = match stated {
+        Some(f) if plausible(f) => f,
+        _ => match [1.0, 9.80665, 1e-3].into_iter().find(|f| plausible(*f)) {
+            Some(f) => {
+                let name = if f == 1.0 {
+                    "m/s²"
+                } else if f == 1e-3 {
+                    "mm/s²"
+                } else {
+                    "g"
+                };
+                warnings.push((
+                    "warning.units",
+                    format!(
+                        "ANALOG:UNITS gives the accelerometer in `{acc_unit}`, but its median magnitude ({med:.3}) is \
+                         gravity only in {name}: read as {name}"
+                    ),
+                ));
+                f
+            }
+            None => {
+                return Err(Error::file(
+                    path,
+                    format!(
+                        "the accelerometer channels (`{acc_unit}`) have a median magnitude of {med:.3}, which is not \
+                         gravity in m/s², g or mm/s²: not an accelerometer, or a unit fpalab does not know"
+                    ),
+                ))
+            }
+        },
+    };
+    for a in &mut acc {
+        *a *= factor;
+    }
+    dialect.push(format!("accelerometer `{acc_unit}` read as {factor} m/s² per unit"));
+    // Gyroscope unit.
+    let mut gyr = series(gyr_ch);
+    let gyr_unit = unit_of(gyr_ch[0]);
+    let g = gyr_unit.to_ascii_lowercase().replace(' ', "");
+    let gfactor = if g.starts_with("rad") {
+        1.0
+    } else if g.starts_with("deg") || g.starts_with('°') {
+        std::f64::consts::PI / 180.0
+    } else {
+        let mut big: Vec<f64> = gyr.iter().map(|w| w.norm()).filter(|x| x.is_finite()).collect();
+        big.sort_by(f64::total_cmp);
+        let p99 = big.get(big.len().saturating_sub(1) * 99 / 100).copied().unwrap_or(0.0);
+        let f = if p99 > 50.0 { std::f64::consts::PI / 180.0 } else { 1.0 };
+        warnings.push((
+            "warning.units",
+            format!(
+                "ANALOG:UNITS gives no gyroscope unit (`{gyr_unit}`): read as {} from its range",
+                if f == 1.0 { "rad/s" } else { "deg/s" }
+            ),
+        ));
+        f
+    };
+    for w in &mut gyr {
+        *w *= gfactor;
+    }
+    dialect.push(format!("gyroscope `{gyr_unit}` read as {gfactor} rad/s per unit"));
+    let mag = mag_ch.map(&series);
+    let mut metadata = BTreeMap::new();
+    for (k, w) in warnings {
+        metadata.insert(k.to_string(), w);
+    }
+    if let Some(d) = devices.first().filter(|d| !d.is_empty()) {
+        metadata.insert("device".into(), d.clone());
+    }
+    if let Some(d) = get(&l.params, "ANALOG", "DESCRIPTIONS").map(|p| param_strings(rd, p)).transpose()? {
+        if let Some(d) = acc_ch.first().and_then(|&k| d.get(k)).filter(|d| !d.is_empty()) {
+            metadata.insert("ANALOG:DESCRIPTIONS".into(), d.clone());
+        }
+    }
+    if let Some(m) = get(&l.params, "MANUFACTURER", "SOFTWARE").map(|p| param_strings(rd, p)).transpose()? {
+        if let Some(s) = m.into_iter().find(|s| !s.is_empty()) {
+            metadata.insert("MANUFACTURER:SOFTWARE".into(), s);
+        }
+    }
+    if l.n_frames < l.declared_frames {
+        dialect.push(format!("cut short: {} of {} declared frames", l.n_frames, l.declared_frames));
+    }
+    let valid = acc.iter().zip(&gyr).map(|(a, w)| a.iter().chain(w.iter()).all(|x| x.is_finite())).collect();
+    Ok(ImuRecording {
+        source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect },
+        sample_rate_hz: analog_rate,
+        stated_rate_hz: Some(analog_rate),
+        time_s: (0..n).map(|k| k as f64 / analog_rate).collect(),
+        acc_s_mps2: Some(acc),
+        gyr_s_radps: Some(gyr),
+        mag_s: mag,
+        valid,
+        metadata,
+        ..Default::default()
+    })
 }
 
 /// Events from the EVENT group (`TIMES` as [minutes, seconds] pairs, `LABELS`, `CONTEXTS`); if the group is

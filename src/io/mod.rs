@@ -96,6 +96,10 @@ pub fn read_imu_sensor(path: &Path, sensor: Option<&str>) -> Result<ImuRecording
         return dot::read(path);
     }
     let bytes = read_bytes(path)?;
+    if c3d::looks_like_c3d(&bytes) && sensor.is_none() {
+        // An IMU exported to a C3D file's analog channels (Vicon Blue Trident through Nexus).
+        return c3d::parse_imu(path, &bytes);
+    }
     if detect_imu_format(&bytes) == Some(ImuFormat::DotServer) {
         return dot_server::parse(path, &bytes, sensor);
     }
@@ -120,6 +124,9 @@ pub fn read_imu_sensor(path: &Path, sensor: Option<&str>) -> Result<ImuRecording
 
 /// Parse IMU file bytes (format detected); `path` is used in messages.
 pub fn parse_imu(path: &Path, bytes: &[u8]) -> Result<ImuRecording> {
+    if c3d::looks_like_c3d(bytes) {
+        return c3d::parse_imu(path, bytes);
+    }
     match detect_imu_format(bytes) {
         Some(ImuFormat::Dot) => dot::parse(path, bytes),
         Some(ImuFormat::DotServer) => dot_server::parse(path, bytes, None),

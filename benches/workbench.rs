@@ -3,10 +3,17 @@
 //! when a parameter is edited, before the next frame is drawn. Each iteration flips the stance gyroscope
 //! threshold (`stance.gyr_norm_max_dps` 45 ↔ 50 deg/s) and sends `Command::SetParams`: the parameter check,
 //! the chosen calibration (`analysis::calibrate`; the dynamic one is cached per trial after its first run),
-//! the estimator on the loaded signals (`estimate::estimate_into`, reusing the previous result's buffers)
-//! and the start of the background validation. The background validation itself runs on worker threads
-//! and is not waited for (nothing polls it here, so after the first change it is not restarted; in the
-//! workbench it runs while frames go on). Target (issue 16): within one 16 ms frame.
+//! the estimator on the loaded signals (`estimate::estimate_into`, reusing the previous result's buffers),
+//! the start of the background validation and of the feedback lane's stream replay (both on worker threads).
+//! The background validation itself is not waited for (nothing polls it here, so after the first change
+//! it is not restarted; in the workbench it runs while frames go on). Target (issue 16): within one 16 ms
+//! frame.
+//!
+//! - `<calibration>`: `Core::send` alone, what the UI thread pays before the next frame;
+//! - `<calibration>_and_lane`: the same and then the feedback lane (`workbench::feedback::feedback_lane`,
+//!   which waits for the stream replay on its worker thread): until the lane can be drawn;
+//! - `<calibration>_recompute`: `workbench::state::recompute` alone (calibration + estimator).
+//!
 //! Run: `cargo bench --no-default-features --bench workbench`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -39,13 +46,26 @@ fn bench(c: &mut Criterion) {
         core.wait_for_background();
         assert!(core.state.results.error.is_none(), "{cal:?}: {:?}", core.state.results.error);
         let mut flip = false;
-        g.bench_function(cal.as_str(), |b| {
+        let mut change = |core: &mut Core| {
+            flip = !flip;
+            let mut p = core.state.params.clone();
+            p.stance.gyr_norm_max_dps = if flip { 45.0 } else { 50.0 };
+            core.send(Command::SetParams(p));
+            assert!(core.state.results.estimate.is_some());
+        };
+        g.bench_function(cal.as_str(), |b| b.iter(|| change(&mut core)));
+        g.bench_function(format!("{}_and_lane", cal.as_str()), |b| {
+            b.iter(|| {
+                change(&mut core);
+                assert!(fpalab::workbench::feedback::feedback_lane(&core.state).is_some());
+            })
+        });
+        g.bench_function(format!("{}_recompute", cal.as_str()), |b| {
             b.iter(|| {
                 flip = !flip;
-                let mut p = core.state.params.clone();
-                p.stance.gyr_norm_max_dps = if flip { 45.0 } else { 50.0 };
-                core.send(Command::SetParams(p));
-                assert!(core.state.results.estimate.is_some());
+                core.state.params.stance.gyr_norm_max_dps = if flip { 45.0 } else { 50.0 };
+                fpalab::workbench::state::recompute(&mut core.state);
+                assert!(core.state.results.error.is_none());
             })
         });
         core.wait_for_background();

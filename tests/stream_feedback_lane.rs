@@ -90,7 +90,7 @@ fn the_lane_equals_fpalab_stream_feedback() {
         // A stride the batch flags as turning whose own heading change exceeds 20° (the gating limit,
         // `turns.stride_yaw_deg`) never fires.
         let e = c.state.results.estimate.clone().unwrap();
-        let fpas = &c.state.results.stream.as_ref().unwrap().fpas;
+        let fpas = &c.state.results.stream.as_ref().unwrap().fpas().unwrap().fpas;
         let turning: Vec<_> = lane
             .strides
             .iter()

@@ -8,7 +8,7 @@ use super::params_ui::number_field;
 use super::state::{AppState, Command};
 use super::views::{self, axes, data_key, time_link, time_range};
 use crate::stream::feedback::{FeedbackRule, Verdict};
-use crate::workbench::feedback::{feedback_lane, FeedbackLane, FeedbackSetting, LaneCue};
+use crate::workbench::feedback::{feedback_lane, lane_pending, FeedbackLane, FeedbackSetting, LaneCue};
 use egui::Color32;
 use egui_plot::{MarkerShape, Plot, Points, Span};
 
@@ -79,7 +79,10 @@ pub fn lane_ui(ui: &mut egui::Ui, s: &AppState, plot_h: f32, out: &mut Vec<Comma
     if s.results.stream.is_none() {
         return;
     }
-    let lane = feedback_lane(s);
+    // The stream replay runs on the core's worker thread after a parameter change: the frame does not
+    // wait for it (the next frame after it is done draws the lane; the plots above keep their size).
+    let pending = lane_pending(s);
+    let lane = if pending { None } else { feedback_lane(s) };
     let mut shown = lane_visible(ui);
     ui.horizontal(|ui| {
         ui.checkbox(&mut shown, egui::RichText::new("Feedback lane").strong()).on_hover_text(
@@ -93,6 +96,9 @@ pub fn lane_ui(ui: &mut egui::Ui, s: &AppState, plot_h: f32, out: &mut Vec<Comma
                     l.setting.describe(),
                     l.summary.median_delay_s
                 ));
+            }
+            None if pending => {
+                ui.weak("replaying the trial through the streaming estimator…");
             }
             None => {
                 ui.weak("no lane: the streaming estimator gave no FPA with these parameters");

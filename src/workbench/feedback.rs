@@ -7,19 +7,26 @@
 //!   changed by [`Command::SetFeedback`](super::state::Command::SetFeedback); its defaults are those of
 //!   `fpalab stream --feedback` (band 10–20° when none is given, `mean:3`, trajectory, gating on).
 //! - [`stream_fpas`] replays the trial's signals through [`crate::stream::StreamEstimator`] with the
-//!   calibration and parameters the batch estimate used; [`super::state::recompute`] stores its FPA
-//!   events in [`Results::stream`](super::state::Results::stream) (one replay per estimator run, about a
-//!   fifth of the batch's time), so the lane below costs only the rule.
+//!   calibration and parameters the batch estimate used. It is not on the parameter change's path:
+//!   [`super::state::recompute`] stores only a [`LaneStream`] (the replay's inputs) in
+//!   [`Results::stream`](super::state::Results::stream), the [`Core`](super::Core) runs the replay on a
+//!   worker thread right after (one per estimator run; a replay whose results were replaced is abandoned),
+//!   and whoever asks first for the events gets them from that run (or runs it, when no worker did), so
+//!   the lane below costs only the rule once the replay is done.
 //! - [`feedback_lane`] is pure: the setting and the stored FPA events → one [`LaneStride`] per streamed
 //!   stride (time, cue, verdict, the batch stride it is) and the [`FeedbackSummary`].
 
 use super::state::{AppState, Dataset};
+use crate::calibration::SensorToFoot;
 use crate::estimate::Estimate;
+use crate::model::Side;
 use crate::params::Params;
+use crate::signal::InertialSignals;
 use crate::stream::feedback::{
     self, Cue, Feedback, FeedbackConfig, FeedbackDecision, FeedbackRule, FeedbackSummary, Verdict,
 };
 use crate::stream::{replay, StreamConfig, StreamEstimator, StreamEvent, StrideFpa};
+use std::sync::{Arc, OnceLock};
 
 /// The feedback lane's setting (what `fpalab stream --feedback LOW:HIGH --feedback-rule … --feedback-method …`
 /// takes).
@@ -97,8 +104,18 @@ pub struct StreamedFpas {
 /// and the parameters it ran with (`params`, the session's sensor position applied), sample by sample,
 /// keeping the FPA events. Errors as [`StreamEstimator::new`] does (invalid parameters or rate).
 pub fn stream_fpas(d: &Dataset, e: &Estimate, params: &Params) -> Result<StreamedFpas, String> {
-    let sig = &*d.signals;
-    let cfg = StreamConfig::new(sig.rate_hz, e.side, e.sensor_to_foot.clone(), params.clone(), sig.acc_from_increments);
+    replay_fpas(&d.signals, e.side, &e.sensor_to_foot, params, &|| true).map(|r| r.expect("never abandoned"))
+}
+
+/// [`stream_fpas`] on the signals; `Ok(None)` when `keep_going` said no (checked every 4096 samples).
+fn replay_fpas(
+    sig: &InertialSignals,
+    side: Side,
+    cal: &SensorToFoot,
+    params: &Params,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<Option<StreamedFpas>, String> {
+    let cfg = StreamConfig::new(sig.rate_hz, side, cal.clone(), params.clone(), sig.acc_from_increments);
     let mut est = StreamEstimator::new(replay::config_for(sig, cfg)).map_err(|x| x.to_string())?;
     let missing = replay::missing_before(sig);
     let mut ev = Vec::with_capacity(16);
@@ -111,13 +128,96 @@ pub fn stream_fpas(d: &Dataset, e: &Estimate, params: &Params) -> Result<Streame
         }
     };
     for (i, &m) in missing.iter().enumerate() {
+        if i % 4096 == 0 && !keep_going() {
+            return Ok(None);
+        }
         est.push(&replay::sample_of(sig, i, m), &mut ev);
         keep(&mut ev, &mut out);
     }
     est.finish(&mut ev);
     keep(&mut ev, &mut out);
     out.lost = est.lost_strides();
-    Ok(out)
+    Ok(Some(out))
+}
+
+/// The stream replay of one estimate ([`Results::stream`](super::state::Results::stream)): its inputs,
+/// and its FPA events once replayed. The replay runs once, wherever it is first asked for: on the
+/// [`Core`](super::Core)'s worker thread started after each estimator run ([`LaneStream::run_worker`]),
+/// or in [`LaneStream::fpas`] (which waits for a running worker instead of replaying twice).
+pub struct LaneStream {
+    signals: Arc<InertialSignals>,
+    side: Side,
+    sensor_to_foot: SensorToFoot,
+    /// The estimate's parameters (the session's sensor position applied).
+    params: Params,
+    /// The replay's outcome; `Err(None)`: abandoned by a worker because nobody holds the stream any more.
+    done: OnceLock<Result<Arc<StreamedFpas>, Option<String>>>,
+}
+
+impl std::fmt::Debug for LaneStream {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LaneStream").field("side", &self.side).field("done", &self.done.get()).finish_non_exhaustive()
+    }
+}
+
+impl LaneStream {
+    /// The replay of `d`'s signals with the calibration and side of `e` and `params` (cheap: nothing runs).
+    pub fn new(d: &Dataset, e: &Estimate, params: &Params) -> LaneStream {
+        LaneStream {
+            signals: d.signals.clone(),
+            side: e.side,
+            sensor_to_foot: e.sensor_to_foot.clone(),
+            params: params.clone(),
+            done: OnceLock::new(),
+        }
+    }
+
+    /// A stream whose FPA events are already known (the replay of `d` with `e` is not run; tests feed the
+    /// lane events of their own with it).
+    pub fn ready(d: &Dataset, e: &Estimate, params: &Params, fpas: StreamedFpas) -> LaneStream {
+        let s = LaneStream::new(d, e, params);
+        let _ = s.done.set(Ok(Arc::new(fpas)));
+        s
+    }
+
+    fn replay(&self, keep_going: &dyn Fn() -> bool) -> Result<Arc<StreamedFpas>, Option<String>> {
+        match replay_fpas(&self.signals, self.side, &self.sensor_to_foot, &self.params, keep_going) {
+            Ok(Some(f)) => Ok(Arc::new(f)),
+            Ok(None) => Err(None),
+            Err(e) => Err(Some(e)),
+        }
+    }
+
+    /// The FPA events: replayed now if no worker did, or waited for if one is replaying. Err: why the
+    /// stream could not run.
+    pub fn fpas(&self) -> Result<&Arc<StreamedFpas>, &str> {
+        match self.done.get_or_init(|| self.replay(&|| true)) {
+            Ok(f) => Ok(f),
+            Err(Some(e)) => Err(e),
+            // Only a worker abandons, and only when it held the last reference: never seen here.
+            Err(None) => Err("the stream replay was abandoned"),
+        }
+    }
+
+    /// The FPA events if the replay is done (never waits); `None` while it runs or before it started.
+    pub fn get(&self) -> Option<Result<&Arc<StreamedFpas>, &str>> {
+        Some(match self.done.get()? {
+            Ok(f) => Ok(f),
+            Err(Some(e)) => Err(e),
+            Err(None) => Err("the stream replay was abandoned"),
+        })
+    }
+
+    /// Is the replay done (or failed)?
+    pub fn is_ready(&self) -> bool {
+        self.done.get().is_some()
+    }
+
+    /// Replay on this (worker) thread; abandoned when this is the last reference to the stream (the
+    /// results it was for were replaced, e.g. by the next parameter change while dragging a slider).
+    pub fn run_worker(this: Arc<LaneStream>) {
+        let _ = this.done.get_or_init(|| this.replay(&|| Arc::strong_count(&this) > 1));
+    }
 }
 
 /// What the walker is told after a stride.
@@ -190,9 +290,11 @@ pub struct FeedbackLane {
 /// when there are no results or no streamed FPAs, or the setting is invalid. The optical value of a
 /// stride is the one the statistics use (`derived::stride_rows`'s optical FPA of a stride with no
 /// exclusion, `StrideRow::is_straight`), as `fpalab stream --feedback` takes it from `fpalab validate`.
+/// Waits for the stream replay when it is still running ([`LaneStream::fpas`]); a front end that must
+/// not wait asks [`lane_pending`] first.
 pub fn feedback_lane(s: &AppState) -> Option<FeedbackLane> {
     let e = s.results.estimate.as_ref()?;
-    let streamed = s.results.stream.as_ref()?;
+    let streamed = &**s.results.stream.as_ref()?.fpas().ok()?;
     let setting = s.feedback;
     setting.validate().ok()?;
     let cfg = setting.config();
@@ -243,6 +345,19 @@ pub fn feedback_lane(s: &AppState) -> Option<FeedbackLane> {
     Some(FeedbackLane { setting, strides, summary, judged, lost: streamed.lost })
 }
 
+/// The current results' stream replay is still running (or not started): [`feedback_lane`] would wait.
+pub fn lane_pending(s: &AppState) -> bool {
+    s.results.stream.as_ref().is_some_and(|l| !l.is_ready())
+}
+
+/// Why the current results' stream could not run, once it has run (the workbench warnings list it).
+pub fn stream_error(s: &AppState) -> Option<String> {
+    match s.results.stream.as_ref()?.get()? {
+        Ok(_) => None,
+        Err(e) => Some(format!("feedback lane: the streaming estimator could not run: {e}")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::state::{apply, recompute, Command};
@@ -254,6 +369,33 @@ mod tests {
         recompute(&mut s);
         assert!(s.results.error.is_none(), "{:?}", s.results.error);
         s
+    }
+
+    /// A parameter change does not replay the stream (recompute leaves it pending); the core replays it on
+    /// a worker thread, and the lane's events are exactly those of a replay in the caller's thread. A
+    /// replay told to stop gives nothing.
+    #[test]
+    fn the_stream_replay_is_off_the_recompute_and_equals_an_inline_one() {
+        let mut s = demo();
+        assert!(lane_pending(&s), "recompute stored the inputs only");
+        let mut p = s.params.clone();
+        p.stance.gyr_norm_max_dps = 50.0;
+        let mut core = super::super::Core::new(s.clone());
+        core.send(Command::SetParams(p.clone()));
+        core.wait_for_background();
+        assert!(!lane_pending(&core.state) && !core.busy());
+        let (d, e) = (core.state.dataset.as_ref().unwrap(), core.state.results.estimate.as_ref().unwrap());
+        let inline = stream_fpas(d, e, &p).unwrap();
+        assert!(inline.fpas.len() > 60, "{}", inline.fpas.len());
+        assert_eq!(**core.state.results.stream.as_ref().unwrap().get().unwrap().unwrap(), inline);
+        assert_eq!(feedback_lane(&core.state).unwrap().strides.len(), inline.fpas.len());
+        assert!(replay_fpas(&d.signals, e.side, &e.sensor_to_foot, &p, &|| false).unwrap().is_none());
+        // Without a core nothing replays until the lane is asked for; then it is there.
+        apply(&mut s, Command::SetParams(p));
+        recompute(&mut s);
+        assert!(lane_pending(&s));
+        assert_eq!(feedback_lane(&s).unwrap().strides.len(), inline.fpas.len());
+        assert!(!lane_pending(&s));
     }
 
     /// The demo walks straight with FPAs cycling 8°, 20°, −4° (20 strides each): the stream gives one FPA
@@ -307,11 +449,12 @@ mod tests {
         assert_eq!(lane.summary.gated, 0, "the demo walks straight: {:?}", lane.summary);
         // Every stride is a "turn" when the lane is fed strides that turn by 25° each (the FPA events as
         // they came, with the heading change changed): all gated, none fires, nothing judged.
-        let mut turned = (**s.results.stream.as_ref().unwrap()).clone();
+        let mut turned = (**s.results.stream.as_ref().unwrap().fpas().unwrap()).clone();
         for f in &mut turned.fpas {
             f.yaw_change_deg = 25.0;
         }
-        s.results.stream = Some(std::sync::Arc::new(turned));
+        let (d, e) = (s.dataset.as_ref().unwrap(), s.results.estimate.as_ref().unwrap());
+        s.results.stream = Some(Arc::new(LaneStream::ready(d, e, &s.params, turned)));
         let lane = feedback_lane(&s).unwrap();
         assert!(lane.strides.iter().all(|l| l.cue == LaneCue::Gated && l.verdict.is_none()));
         assert_eq!((lane.summary.gated, lane.summary.fired, lane.summary.compared), (lane.strides.len(), 0, 0));

@@ -56,7 +56,10 @@ impl Core {
         match e {
             Effect::LoadReview => self.load_review(),
             Effect::SaveReview { before } => self.save_review(before),
-            Effect::Recompute => state::recompute(&mut self.state),
+            Effect::Recompute => {
+                state::recompute(&mut self.state);
+                self.start_stream();
+            }
             Effect::Revalidate => {
                 self.start_background();
                 self.refresh_reference();
@@ -196,6 +199,26 @@ impl Core {
         let _ = state::apply(&mut self.state, Command::SetReference(r.map(Arc::new)));
     }
 
+    /// Replay the new results' trial through the streaming estimator for the feedback lane on a worker
+    /// thread (not on the parameter change's path; [`feedback::LaneStream`]), waking the front end when
+    /// done. A replay whose results are replaced meanwhile stops early.
+    fn start_stream(&mut self) {
+        let Some(lane) = self.state.results.stream.clone() else { return };
+        if lane.is_ready() {
+            return;
+        }
+        let wake = self.wake_fn();
+        let worker = lane.clone();
+        let spawned = std::thread::Builder::new().name("fpalab-lane".into()).spawn(move || {
+            feedback::LaneStream::run_worker(worker);
+            wake();
+        });
+        if spawned.is_err() {
+            // No thread to be had: replay here rather than leave the lane pending.
+            let _ = lane.fpas();
+        }
+    }
+
     fn wake_fn(&self) -> impl Fn() + Send + 'static {
         let r = self.waker.clone();
         move || {
@@ -219,7 +242,7 @@ impl Core {
             }
         }
         let bg = self.poll_background();
-        bg || self.job.is_some()
+        bg || self.job.is_some() || feedback::lane_pending(&self.state)
     }
 
     /// Wait for the running load to finish (tests and benches; the UI polls instead).
@@ -234,17 +257,21 @@ impl Core {
         }
     }
 
-    /// Wait for the background validation/statistics too (tests and benches).
+    /// Wait for the background validation/statistics and the feedback lane's stream replay too (tests
+    /// and benches).
     pub fn wait_for_background(&mut self) {
         self.wait_for_load();
         while self.poll_background() {
             std::thread::sleep(std::time::Duration::from_millis(5));
         }
+        if let Some(lane) = &self.state.results.stream {
+            let _ = lane.fpas();
+        }
     }
 
-    /// Is a load or a background statistics job running?
+    /// Is a load, a background statistics job or the feedback lane's stream replay running?
     pub fn busy(&self) -> bool {
-        self.job.is_some() || self.stats.job.is_some()
+        self.job.is_some() || self.stats.job.is_some() || feedback::lane_pending(&self.state)
     }
 
     fn finish_load(&mut self, r: Result<Command, String>) {
@@ -274,6 +301,7 @@ impl Core {
             first = Some(format!("{head}: {e}{tail}"));
         }
         w.extend(s.results.warnings.iter().cloned());
+        w.extend(feedback::stream_error(s));
         if let Some(e) = &self.stats.error {
             w.push(format!("validation: {e}"));
         }

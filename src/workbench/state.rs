@@ -75,9 +75,10 @@ pub struct Results {
     /// Hash of the parameter set the results were made with.
     pub params_hash: String,
     /// The same trial through the streaming estimator (its FPA events, with the estimate's calibration
-    /// and parameters): what the feedback lane acts on ([`super::feedback::feedback_lane`]). `None` when
-    /// the stream could not run (its error is in `warnings`).
-    pub stream: Option<Arc<super::feedback::StreamedFpas>>,
+    /// and parameters): what the feedback lane acts on ([`super::feedback::feedback_lane`]). Replayed
+    /// off the recompute, on the core's worker thread, or when first asked for
+    /// ([`super::feedback::LaneStream`]); `None` without an estimate.
+    pub stream: Option<Arc<super::feedback::LaneStream>>,
 }
 
 /// The views of the central area.
@@ -910,21 +911,15 @@ pub fn recompute(s: &mut AppState) {
     let compute_ms = t0.elapsed().as_secs_f64() * 1e3;
     let params_hash = s.params.hash_hex();
     match result {
-        Ok((e, mut warnings)) => {
+        Ok((e, warnings)) => {
             s.selected = old_sel_t.and_then(|t| e.strides.iter().position(|st| st.t_start_s <= t && t <= st.t_end_s));
-            // The feedback lane's stream events, with the calibration and parameters of this estimate.
+            // The feedback lane's stream, with the calibration and parameters of this estimate: its inputs
+            // only (the replay runs on the core's worker thread, or when the lane is first asked for).
             let params = match d.calibration.as_deref() {
                 Some(data) => analysis::session_params(data, &s.params),
                 None => std::borrow::Cow::Borrowed(&s.params),
             };
-            let stream = match super::feedback::stream_fpas(d, &e, &params) {
-                Ok(f) => Some(Arc::new(f)),
-                Err(x) => {
-                    warnings.push(format!("feedback lane: the streaming estimator could not run: {x}"));
-                    None
-                }
-            };
-            let compute_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let stream = Some(Arc::new(super::feedback::LaneStream::new(d, &e, &params)));
             s.results = Results { estimate: Some(Arc::new(e)), error: None, warnings, compute_ms, params_hash, stream };
         }
         Err(msg) => {

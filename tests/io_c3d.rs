@@ -537,3 +537,36 @@ fn a_real_blue_trident_c3d_reads_and_gives_strides() {
     let long: Vec<f64> = strides.iter().map(|s| s.stride_length_m).filter(|l| *l > 1.2).collect();
     assert!(long.len() >= 4 && long.iter().all(|l| *l < 3.5), "{long:?}");
 }
+
+#[test]
+fn a_parameter_longer_than_its_offset_and_a_malformed_one_do_not_lose_the_file() {
+    let p = Proc::Intel;
+    let pts = [[10.0, 20.0, 30.0, 1.0], [11.0, 21.0, 31.0, 1.0]];
+    // ANALYSIS:VALUES of 255 × 70 floats (71 400 bytes): its 16-bit offset wraps. A parameter after it must still
+    // be found: the trial fields saying the file has 2 frames starting at frame 5.
+    let big: Vec<u8> = (0..255 * 70).flat_map(|k| f32b(p, k as f32)).collect();
+    let lo = |v: usize| [i16b(p, v as i16), i16b(p, 0)].concat();
+    let extra = [
+        group(p, 5, "ANALYSIS"),
+        param(p, 5, "VALUES", 4, &[255, 70], &big),
+        group(p, 4, "TRIAL"),
+        param(p, 4, "ACTUAL_START_FIELD", 2, &[2], &lo(5)),
+        param(p, 4, "ACTUAL_END_FIELD", 2, &[2], &lo(6)),
+    ];
+    let bytes = build_with(p, true, "mm", &pts, 2, &[], &extra);
+    let r = io::parse_mocap(Path::new("big.c3d"), &bytes).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(r.metadata["first_frame"], "5", "the TRIAL group after the long parameter was read");
+    assert!(r.metadata.keys().all(|k| !k.starts_with("warning.")), "{:?}", r.metadata);
+    // A malformed entry (data type 7) after the POINT group: the markers still read, with a warning.
+    let bad = {
+        let mut e = param(p, 1, "ODD", 2, &[], &i16b(p, 1));
+        e[2 + 3 + 2] = 7;
+        e
+    };
+    let bytes = build_with(p, true, "mm", &pts, 2, &[], &[bad]);
+    let r = io::parse_mocap(Path::new("odd.c3d"), &bytes).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((r.len(), r.markers.len()), (2, 1));
+    assert!((r.markers[0].positions_m[1].unwrap().x - 0.011).abs() < 1e-9);
+    let w = &r.metadata["warning.parameters"];
+    assert!(w.contains("unknown data type 7") && w.contains("stops early"), "{w}");
+}

@@ -278,7 +278,8 @@ fn regression_c3d_huge_dimensions_and_event_time() {
 #[test]
 fn regression_c3d_parameter_dimensions_overflow() {
     // Found by `mutated_c3d_never_panics`: the product of a parameter's dimensions overflowed usize
-    // (9 dimensions of 255). Now a bounds error.
+    // (9 dimensions of 255). Now a bounds error; the parameter section stops there and the error that follows
+    // (no data start) says so.
     let mut b = vec![0u8; 1536];
     b[0] = 2;
     b[1] = 0x50;
@@ -296,7 +297,7 @@ fn regression_c3d_parameter_dimensions_overflow() {
     e.extend_from_slice(&[255u8; 9]);
     b[p + 4..p + 4 + e.len()].copy_from_slice(&e);
     let err = io::c3d::parse(Path::new("dims.c3d"), &b).unwrap_err().to_string();
-    assert!(err.contains("dims.c3d") && err.contains("USED"), "{err}");
+    assert!(err.contains("dims.c3d") && err.contains("USED") && err.contains("stopped early"), "{err}");
 }
 
 /// What the fuzz target named `target` (`fuzz/fuzz_targets/<target>.rs`) does with its input, in a test build

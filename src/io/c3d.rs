@@ -161,47 +161,83 @@ struct Param {
 
 type Params = BTreeMap<(String, String), Param>;
 
-fn parse_params(rd: &Rd, start: usize, n_blocks: usize) -> Result<Params> {
+/// The parameter section as a map, and a note when it had to stop early: a malformed entry (unknown data type,
+/// data running past the end of the file) ends the section there, keeping the parameters read so far (the
+/// header gives what is missing), as other readers do. A parameter longer than its 16-bit "next" offset can
+/// say (more than 65535 bytes, e.g. a long `ANALYSIS:VALUES`) is stepped over by its own length.
+fn parse_params(rd: &Rd, start: usize, n_blocks: usize) -> (Params, Option<String>) {
+    match parse_params_strict(rd, start, n_blocks) {
+        Ok(p) => (p, None),
+        Err((p, e)) => (p, Some(e.to_string())),
+    }
+}
+
+#[allow(clippy::result_large_err)]
+fn parse_params_strict(rd: &Rd, start: usize, n_blocks: usize) -> std::result::Result<Params, (Params, Error)> {
     let end = (start + n_blocks.max(1) * BLOCK).min(rd.b.len());
     // Group ids as i16: a group entry stores −id, and −(−128) does not fit an i8 (found by cargo fuzz).
     let mut groups: BTreeMap<i16, String> = BTreeMap::new();
     let mut pending: Vec<(i8, String, Param)> = Vec::new();
     let mut p = start + 4;
     let mut guard = 0usize;
-    while p + 2 <= end {
+    let mut failed: Option<Error> = None;
+    'entries: while p + 2 <= end {
         guard += 1;
         if guard > 100_000 {
-            return Err(rd.err(p, "too many parameter entries"));
+            failed = Some(rd.err(p, "too many parameter entries"));
+            break;
         }
-        let nchars = rd.i8(p)?.unsigned_abs() as usize;
-        let gid = rd.i8(p + 1)?;
+        macro_rules! tri {
+            ($e:expr) => {
+                match $e {
+                    Ok(v) => v,
+                    Err(e) => {
+                        failed = Some(e);
+                        break 'entries;
+                    }
+                }
+            };
+        }
+        let nchars = tri!(rd.i8(p)).unsigned_abs() as usize;
+        let gid = tri!(rd.i8(p + 1));
         if nchars == 0 || gid == 0 {
             break;
         }
-        let name_bytes = rd.bytes(p + 2, nchars)?;
+        let name_bytes = tri!(rd.bytes(p + 2, nchars));
         let name = String::from_utf8_lossy(name_bytes).trim().to_ascii_uppercase();
         let off_at = p + 2 + nchars;
-        let next_off = rd.u16(off_at)? as usize;
+        let next_off = tri!(rd.u16(off_at)) as usize;
         if gid < 0 {
             groups.insert(-(gid as i16), name);
         } else {
-            let ty = rd.i8(off_at + 2)?;
+            let ty = tri!(rd.i8(off_at + 2));
             if !matches!(ty, -1 | 1 | 2 | 4) {
-                return Err(
-                    rd.err(off_at + 2, format!("parameter {name}: unknown data type {ty} (expected -1, 1, 2 or 4)"))
+                failed = Some(
+                    rd.err(off_at + 2, format!("parameter {name}: unknown data type {ty} (expected -1, 1, 2 or 4)")),
                 );
+                break;
             }
-            let nd = rd.u8(off_at + 3)? as usize;
+            let nd = tri!(rd.u8(off_at + 3)) as usize;
             let mut dims = Vec::with_capacity(nd);
             for k in 0..nd {
-                dims.push(rd.u8(off_at + 4 + k)? as usize);
+                dims.push(tri!(rd.u8(off_at + 4 + k)) as usize);
             }
             let count: usize = if nd == 0 { 1 } else { dims.iter().fold(1usize, |a, &d| a.saturating_mul(d)) };
             let len = count.saturating_mul(ty.unsigned_abs() as usize);
             let data_at = off_at + 4 + nd;
-            rd.bytes(data_at, len)
-                .map_err(|_| rd.err(data_at, format!("parameter {name}: data runs past the end of the file")))?;
+            if rd.bytes(data_at, len).is_err() {
+                failed = Some(rd.err(data_at, format!("parameter {name}: data runs past the end of the file")));
+                break;
+            }
             pending.push((gid, name, Param { ty, dims, data_at, len }));
+            // The offset is 16 bits: a parameter of more than 65535 bytes wraps it. Its own length (type, dims,
+            // data, description) says where the next entry starts.
+            let desc = rd.u8(data_at + len).map(|d| d as usize).unwrap_or(0);
+            let natural = 2 + 2 + nd + len + 1 + desc;
+            if next_off != 0 && natural > next_off && (natural - next_off).is_multiple_of(65536) {
+                p = off_at + natural;
+                continue;
+            }
         }
         if next_off == 0 {
             break;
@@ -213,7 +249,10 @@ fn parse_params(rd: &Rd, start: usize, n_blocks: usize) -> Result<Params> {
         let g = groups.get(&(gid as i16)).cloned().unwrap_or_else(|| format!("#{gid}"));
         out.insert((g, name), param);
     }
-    Ok(out)
+    match failed {
+        None => Ok(out),
+        Some(e) => Err((out, e)),
+    }
 }
 
 fn get<'p>(params: &'p Params, g: &str, n: &str) -> Option<&'p Param> {
@@ -289,6 +328,22 @@ struct Layout<'a> {
 /// Header, processor format, parameters and frame layout of a C3D file (shared by [`parse_with`] and
 /// [`parse_imu`]).
 fn layout<'a>(path: &'a Path, bytes: &'a [u8], opts: &C3dOptions) -> Result<Layout<'a>> {
+    let mut note = None;
+    layout_inner(path, bytes, opts, &mut note).map_err(|e| match (note, e) {
+        // A later error is often the consequence of a parameter section that stopped early: say both.
+        (Some(n), Error::File { path, message }) => {
+            Error::File { path, message: format!("{message} (the parameter section stopped early: {n})") }
+        }
+        (_, e) => e,
+    })
+}
+
+fn layout_inner<'a>(
+    path: &'a Path,
+    bytes: &'a [u8],
+    opts: &C3dOptions,
+    note: &mut Option<String>,
+) -> Result<Layout<'a>> {
     if bytes.is_empty() {
         return Err(Error::file(path, "the file is empty: expected a C3D file"));
     }
@@ -331,7 +386,8 @@ fn layout<'a>(path: &'a Path, bytes: &'a [u8], opts: &C3dOptions) -> Result<Layo
     };
     let rd = Rd { path, b: bytes, proc };
     let n_param_blocks = rd.u8(pstart + 2)? as usize;
-    let params = parse_params(&rd, pstart, n_param_blocks)?;
+    let (params, params_note) = parse_params(&rd, pstart, n_param_blocks);
+    note.clone_from(&params_note);
 
     // Header words (1-based word w at byte 2(w−1)).
     let h_points = rd.u16(2)? as usize;
@@ -404,7 +460,13 @@ fn layout<'a>(path: &'a Path, bytes: &'a [u8], opts: &C3dOptions) -> Result<Layo
     let frame_bytes = (n_points * 4 + h_analog_per_frame) * word;
     let data_at = (data_start - 1) * BLOCK;
     let needed = data_at.saturating_add(frame_bytes.saturating_mul(n_frames));
-    let mut warnings: Vec<(&str, String)> = Vec::new();
+    let mut warnings: Vec<(&'static str, String)> = Vec::new();
+    if let Some(note) = params_note {
+        warnings.push((
+            "warning.parameters",
+            format!("the parameter section stops early ({note}): the parameters before it are read, the header gives the rest"),
+        ));
+    }
     let declared_frames = n_frames;
     let mut n_frames = n_frames;
     if needed > bytes.len() {

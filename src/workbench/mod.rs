@@ -62,7 +62,8 @@ impl Core {
             }
             Effect::Revalidate => {
                 self.start_background();
-                self.refresh_reference();
+                // The validation at hand and the review file did not change: the summary stands.
+                self.refresh_reference(false);
             }
             Effect::Load(req) => {
                 let wake = self.wake_fn();
@@ -164,7 +165,7 @@ impl Core {
     fn poll_background(&mut self) -> bool {
         let (running, validated) = self.stats.poll();
         if validated {
-            self.refresh_reference();
+            self.refresh_reference(true);
         }
         if !running && self.stats.wanted {
             self.start_background();
@@ -177,9 +178,14 @@ impl Core {
     /// While a validation for other parameters is running or due, the reference is marked pending (the
     /// views then draw the strides it does not cover as they are, not as "no optical stride"); and when
     /// the validation at hand has no strides for the current calibration (made before it was chosen) the
-    /// reference already shown stays until the new one arrives.
-    fn refresh_reference(&mut self) {
-        self.resummarize();
+    /// reference already shown stays until the new one arrives. `resummarize`: a new validation arrived,
+    /// so its Table 10.1 rows are made again with the reviewer exclusions (the summary of the validation
+    /// at hand is kept otherwise: it changes only with the validation or the review file, whose loading
+    /// and saving resummarize themselves).
+    fn refresh_reference(&mut self, resummarize: bool) {
+        if resummarize {
+            self.resummarize();
+        }
         let pending = self.stats.is_stale(&self.state);
         self.state.reference_pending = pending;
         let Some(d) = &self.state.dataset else { return };

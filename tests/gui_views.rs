@@ -12,26 +12,7 @@ use fpalab::gui::{load, Persisted, Workbench};
 use fpalab::model::Condition;
 use fpalab::params::CalibrationMode;
 use fpalab::workbench::derived;
-use std::path::{Path, PathBuf};
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
-/// The sample session P01 with `trial` open and its background validation done.
-fn p01(trial: &str) -> Workbench {
-    let mut app = Workbench::new(Persisted::default());
-    app.open(load::Request::Path(repo("sample_sessions/P01")));
-    app.wait_for_background();
-    if app.core.state.dataset.as_ref().is_some_and(|d| d.trial != trial) {
-        let state::Source::Session(sess) = app.core.state.source.clone() else { panic!("not a session") };
-        app.open(load::Request::Trial { session: sess, trial: trial.into() });
-        app.wait_for_background();
-    }
-    assert_eq!(app.core.state.dataset.as_ref().unwrap().trial, trial);
-    assert!(app.core.state.results.error.is_none(), "{:?}", app.core.state.results.error);
-    app
-}
+use guicommon::{p01, repo};
 
 fn view(h: &mut egui_kittest::Harness<'_, Workbench>, v: View) {
     h.get_by_label(v.label()).click();
@@ -502,4 +483,53 @@ fn an_implausible_result_gets_a_banner_naming_the_cause() {
     let s = &h.state().core.state;
     assert!(s.results.warnings.iter().all(|w| !w.starts_with("plausibility:")), "{:?}", s.results.warnings);
     assert!(h.query_by_label("Results may not be trusted").is_none());
+}
+
+/// #12 item 8: the Bland–Altman table's last column (the 95 % limits of agreement) is not cut under the
+/// vertical scroll bar: scrolled into view, each cell of it ends left of the space the bar takes, in the
+/// Statistics view at 1600 × 1000 and 1100 × 700 and in the all-views grid at 1100 × 700 (the view now
+/// has solid scroll bars beside the content; egui's default floating ones are drawn over it).
+#[test]
+fn the_limits_of_agreement_column_is_not_under_the_scroll_bar() {
+    for (w, hh, grid) in [(1600.0, 1000.0, false), (1100.0, 700.0, false), (1100.0, 700.0, true)] {
+        let mut h = guicommon::harness_sized(p01("NW"), w, hh);
+        guicommon::settle(&mut h);
+        view(&mut h, View::Statistics);
+        if grid {
+            h.state_mut().send(Command::SetDashboard(true));
+            guicommon::settle(&mut h);
+        }
+        // Scrolled into view, then opened.
+        h.get_by_label("R², Bland–Altman limits of agreement").scroll_to_me();
+        h.run();
+        h.get_by_label("R², Bland–Altman limits of agreement").click();
+        guicommon::settle(&mut h);
+        let rows = &h.state().core.stats.summary;
+        let loa: Vec<String> = rows
+            .iter()
+            .filter_map(|r| Some(format!("{:.2} to {:.2}", r.ba_loa_low_deg?, r.ba_loa_high_deg?)))
+            .collect();
+        assert!(loa.len() >= 6, "{} rows with limits of agreement", loa.len());
+        // The statistics' right edge (the window's, less the central panel's margin; in the grid the
+        // statistics cell is the last column, inside a group frame), less the room of a vertical bar.
+        let style = h.ctx.global_style();
+        let mut right = w - egui::Frame::central_panel(&style).inner_margin.right as f32;
+        if grid {
+            right -= 4.0 + style.visuals.widgets.noninteractive.bg_stroke.width;
+        }
+        right -= egui::style::ScrollStyle::solid().allocated_width();
+        // The first, a middle and the last row's cell.
+        for text in [&loa[0], &loa[loa.len() / 2], &loa[loa.len() - 1]] {
+            h.get_all_by_label(text).next().unwrap().scroll_to_me();
+            h.run();
+            let r = h.get_all_by_label(text).next().unwrap().rect();
+            assert!(r.left() >= 0.0 && r.bottom() <= hh, "{text} at {r:?} is not in view");
+            let at = if grid { "all views" } else { "Statistics" };
+            assert!(
+                r.right() <= right + 0.5,
+                "{at} {w}x{hh}: `{text}` ends at {:.1}, under the scroll bar (from {right:.1})",
+                r.right()
+            );
+        }
+    }
 }

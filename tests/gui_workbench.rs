@@ -4,7 +4,7 @@
 mod guicommon;
 
 use egui::accesskit::Role;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use fpalab::gui::state::{self, View};
 use fpalab::gui::{load, Persisted, Workbench};
 
@@ -495,4 +495,301 @@ fn without_a_file_dialog_the_path_field_appears_and_the_export_is_written_and_co
     guicommon::settle(&mut h);
     assert!(h.state().path_prompt.is_none());
     assert!(target.join("demo_walking_signals.svg").exists());
+}
+
+/// The row of the parameter panel named `label`: the label itself (in the side panel, left of `side_right`).
+fn panel_label<'h>(
+    h: &'h egui_kittest::Harness<'_, Workbench>,
+    label: &'h str,
+    side_right: f32,
+) -> Option<egui_kittest::Node<'h>> {
+    h.query_all_by_label(label).find(|n| n.rect().right() <= side_right && n.accesskit_node().role() == Role::Label)
+}
+
+/// The control of `role` on the same row as `row` (its vertical centre inside the row's height).
+fn beside<'h>(
+    h: &'h egui_kittest::Harness<'_, Workbench>,
+    row: egui::Rect,
+    role: Role,
+    side_right: f32,
+) -> Option<egui_kittest::Node<'h>> {
+    h.query_all_by_role(role).find(|n| {
+        let r = n.rect();
+        r.left() > row.left() && r.right() <= side_right && (r.center().y - row.center().y).abs() < row.height()
+    })
+}
+
+/// Every row of the PARAMS table (src/params.rs, the one declaration of the parameters) has a control in
+/// the parameter panel beside its name, showing its current value: a number field, a checkbox, a menu of
+/// its serde names or a list field. Each flag's checkbox toggles its parameter and a list takes typed
+/// numbers.
+#[test]
+fn every_parameter_has_a_control_beside_its_name_showing_its_value() {
+    use fpalab::params::{Kind, PARAMS};
+    use fpalab::workbench::param_edit::value_text;
+    // Tall enough for the whole panel to be on screen.
+    let mut h = guicommon::harness_sized(demo_app(30.0), 1400.0, 3000.0);
+    guicommon::settle(&mut h);
+    // The side panel ends where the view tabs begin.
+    let side = h.get_by_label(View::Signals.label()).rect().left();
+    let mut flags = Vec::new();
+    for spec in PARAMS {
+        let p = h.state().core.state.params.clone();
+        let now = value_text(&p, spec);
+        let what = format!("{} ({})", spec.key, spec.label);
+        match &spec.kind {
+            Kind::Number(n) => {
+                let f = h.get_by_role_and_label(Role::SpinButton, spec.label);
+                let shown = f.accesskit_node().numeric_value().unwrap_or(f64::NAN);
+                assert!((shown - (n.get)(&p)).abs() <= 1e-9 * shown.abs().max(1.0), "{what}: shows {shown}, is {now}");
+            }
+            Kind::Flag => {
+                let row = panel_label(&h, spec.label, side).unwrap_or_else(|| panic!("{what}: no row")).rect();
+                let c = beside(&h, row, Role::CheckBox, side).unwrap_or_else(|| panic!("{what}: no checkbox"));
+                let ticked = c.accesskit_node().toggled() == Some(egui::accesskit::Toggled::True);
+                assert_eq!(ticked.to_string(), now, "{what}");
+                flags.push((spec, row));
+            }
+            Kind::Choice(options) => {
+                let c = h.get_by_role_and_label(Role::ComboBox, spec.label);
+                let shown = c.value().unwrap_or_default();
+                assert!(
+                    options.contains(&now.as_str()) && shown.starts_with(&now),
+                    "{what}: shows `{shown}`, is `{now}`"
+                );
+            }
+            Kind::List { .. } if spec.key == "validation.fpa_range_deg" => {
+                // Its checkbox is its name; the range fields appear when it is ticked.
+                let c = h.get_by_role_and_label(Role::CheckBox, spec.label);
+                let ticked = c.accesskit_node().toggled() == Some(egui::accesskit::Toggled::True);
+                assert_eq!(ticked, now != "none", "{what}: `{now}`");
+            }
+            Kind::List { .. } => {
+                let f = h.get_by_role_and_label(Role::TextInput, spec.label);
+                let shown = f.value().unwrap_or_default();
+                assert_eq!(if now == "none" { "" } else { now.as_str() }, shown, "{what}");
+            }
+        }
+    }
+    assert!(flags.iter().any(|(s, _)| s.key == "pdp.heading_change_correction"));
+    // Each flag toggles from its checkbox (and back).
+    let tick = |h: &mut egui_kittest::Harness<'_, Workbench>, row: egui::Rect| {
+        beside(h, row, Role::CheckBox, side).unwrap().click();
+        guicommon::settle(h);
+    };
+    for (spec, row) in &flags {
+        let before = value_text(&h.state().core.state.params, spec);
+        tick(&mut h, *row);
+        assert_ne!(
+            value_text(&h.state().core.state.params, spec),
+            before,
+            "{}: the checkbox did not toggle it",
+            spec.key
+        );
+        tick(&mut h, *row);
+        assert_eq!(value_text(&h.state().core.state.params, spec), before, "{}: back", spec.key);
+    }
+    // A list field takes typed numbers on Enter; emptied, it is absent again.
+    h.get_by_role_and_label(Role::TextInput, "corrected PDP foot point").click();
+    h.run();
+    for c in "0.2, 0, 0.01".chars() {
+        h.event(egui::Event::Text(c.to_string()));
+        h.run();
+    }
+    assert_eq!(h.state().core.state.params.pdp.foot_point_m, None, "nothing applied while typing");
+    h.key_press(egui::Key::Enter);
+    guicommon::settle(&mut h);
+    assert_eq!(h.state().core.state.params.pdp.foot_point_m, Some([0.2, 0.0, 0.01]));
+    h.get_by_role_and_label(Role::TextInput, "corrected PDP foot point").value().filter(|v| v.contains("0.2")).unwrap();
+    h.get_by_label("reset all").click();
+    guicommon::settle(&mut h);
+    assert_eq!(h.state().core.state.params.pdp.foot_point_m, None);
+}
+
+/// Issue 12 item 13: notifications take one line each however many there are (the newest message with
+/// "N more", the first warning with "N more warnings"), so the plots keep their height; the message's and
+/// the orange warning's "x" close them.
+#[test]
+fn notifications_are_one_line_each_and_close() {
+    let mut app = Workbench::new(Persisted::default());
+    app.open(load::Request::Path(guicommon::repo("tests/data/gaitmap/imu_sample.csv")));
+    app.wait_for_load();
+    let warnings = app.core.state.results.warnings.clone();
+    assert!(!warnings.is_empty(), "the raw gaitmap file runs the walking calibration, with a warning");
+    let mut h = guicommon::harness(app);
+    guicommon::settle(&mut h);
+    let status_top = |h: &egui_kittest::Harness<'_, Workbench>| h.get_by_label_contains("strides: ").rect().top();
+    let x_beside = |h: &egui_kittest::Harness<'_, Workbench>, row: egui::Rect| {
+        h.query_all_by_label("x")
+            .filter(|n| (n.rect().center().y - row.center().y).abs() < row.height() && n.rect().right() <= row.left())
+            .max_by(|a, b| a.rect().left().total_cmp(&b.rect().left()))
+            .map(|n| n.rect().center())
+            .expect("an x beside it")
+    };
+    let line_h = h.ctx.global_style().spacing.interact_size.y;
+    // Clear every message, and the warning: nothing below the status bar.
+    while !h.state().core.state.messages.is_empty() {
+        h.state_mut().send(state::Command::DismissMessage(0));
+    }
+    guicommon::settle(&mut h);
+    let w0 = h.get_by_label(&warnings[0]).rect();
+    assert!(w0.height() < 1.5 * line_h, "the warning takes one line: {w0:?}");
+    let c = x_beside(&h, w0);
+    h.hover_at(c);
+    h.run();
+    h.event(egui::Event::PointerButton {
+        pos: c,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.event(egui::Event::PointerButton {
+        pos: c,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    guicommon::settle(&mut h);
+    assert!(h.query_by_label(&warnings[0]).is_none(), "the orange warning closed");
+    if let Some(w1) = warnings.get(1) {
+        h.get_by_label(w1);
+    }
+    while h.query_by_label_contains("more warnings").is_some() || warnings.iter().any(|w| h.query_by_label(w).is_some())
+    {
+        let w = warnings.iter().find(|w| h.query_by_label(w).is_some()).unwrap().clone();
+        let c = x_beside(&h, h.get_by_label(&w).rect());
+        h.hover_at(c);
+        h.run();
+        h.event(egui::Event::PointerButton {
+            pos: c,
+            button: egui::PointerButton::Primary,
+            pressed: true,
+            modifiers: Default::default(),
+        });
+        h.event(egui::Event::PointerButton {
+            pos: c,
+            button: egui::PointerButton::Primary,
+            pressed: false,
+            modifiers: Default::default(),
+        });
+        guicommon::settle(&mut h);
+    }
+    let top_none = status_top(&h);
+    // Five messages, the last an error: one line for all of them.
+    for k in 1..=5 {
+        let m =
+            if k == 5 { state::Message::error(format!("note {k}")) } else { state::Message::info(format!("note {k}")) };
+        h.state_mut().send(state::Command::Notify(m));
+    }
+    guicommon::settle(&mut h);
+    let m5 = h.get_by_label("note 5").rect();
+    assert!(m5.height() < 1.5 * line_h, "one line: {m5:?}");
+    h.get_by_label("4 more");
+    assert!(h.query_by_label("note 4").is_none(), "older messages are behind '4 more'");
+    let top_five = status_top(&h);
+    assert!(
+        top_none - top_five < 1.5 * line_h + 8.0,
+        "five messages took {:.0} px of the plots' height",
+        top_none - top_five
+    );
+    // Its x dismisses the newest; the one before shows.
+    let c = x_beside(&h, m5);
+    h.hover_at(c);
+    h.run();
+    h.event(egui::Event::PointerButton {
+        pos: c,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.event(egui::Event::PointerButton {
+        pos: c,
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    guicommon::settle(&mut h);
+    assert!(h.query_by_label("note 5").is_none());
+    h.get_by_label("note 4");
+    h.get_by_label("3 more");
+}
+
+/// Issue 12 item 13 ("→" drawn as a missing-glyph box): every text the workbench shows, in every view,
+/// on the demo, a session with mocap and the x-io file (irregular timestamps, resampled), has a glyph for
+/// each character in egui's fonts.
+#[test]
+fn every_text_shown_has_its_glyphs() {
+    let x_io = || {
+        let mut app = Workbench::new(Persisted::default());
+        app.open(load::Request::Path(guicommon::repo("tests/data/xio/short_walk.csv")));
+        app.wait_for_background();
+        app
+    };
+    for (name, app) in [("demo", demo_app(30.0)), ("P01 NW", guicommon::p01("NW")), ("x-io", x_io())] {
+        let mut h = guicommon::harness(app);
+        guicommon::settle(&mut h);
+        for v in View::ALL {
+            h.get_by_label(v.label()).click();
+            guicommon::settle(&mut h);
+            let texts: Vec<String> = h
+                .query_all_by_role(Role::Label)
+                .chain(h.query_all_by_role(Role::Button))
+                .filter_map(|n| n.accesskit_node().label())
+                .collect();
+            assert!(texts.len() > 10, "{name}, {}: {} texts", v.label(), texts.len());
+            let mut missing = Vec::new();
+            h.ctx.fonts_mut(|f| {
+                // The check itself: the arrow of the old resampling note has no glyph in egui's fonts.
+                assert!(!f.has_glyphs(&egui::FontId::proportional(14.0), "392.45 Hz → 392.45 Hz"));
+                for t in &texts {
+                    let ok = f.has_glyphs(&egui::FontId::proportional(14.0), t)
+                        || f.has_glyphs(&egui::FontId::monospace(14.0), t);
+                    if !ok {
+                        missing.push(t.clone());
+                    }
+                }
+            });
+            assert!(missing.is_empty(), "{name}, {}: characters without a glyph in {missing:?}", v.label());
+        }
+        // The resampling note of the x-io file names no arrow and no no-op.
+        if name == "x-io" {
+            let s = &h.state().core.state;
+            let all: Vec<&String> = s.results.warnings.iter().chain(s.messages.iter().map(|m| &m.text)).collect();
+            assert!(all.iter().all(|t| !t.contains('→')), "{all:?}");
+        }
+    }
+}
+
+/// The PDP heading-change correction's checkbox reaches the estimator: on P01's walk with the corrected
+/// PDP (the foot point 0.19 m ahead of the heel), ticking it moves the PDP FPAs of the strides whose
+/// heading changes, and only the PDP's.
+#[test]
+fn the_heading_change_correction_checkbox_changes_the_pdp() {
+    let mut h = guicommon::harness_sized(guicommon::p01("NW"), 1400.0, 3000.0);
+    guicommon::settle(&mut h);
+    let side = h.get_by_label(View::Signals.label()).rect().left();
+    let tick = |h: &mut egui_kittest::Harness<'_, Workbench>, label: &str| {
+        let row = panel_label(h, label, side).unwrap().rect();
+        beside(h, row, Role::CheckBox, side).unwrap().click();
+        guicommon::settle(h);
+    };
+    let fpas = |h: &egui_kittest::Harness<'_, Workbench>| -> Vec<(Option<f64>, Option<f64>)> {
+        let e = h.state().core.state.results.estimate.as_ref().unwrap();
+        e.strides.iter().map(|st| (st.fpa_pdp_deg, st.fpa_traj_deg)).collect()
+    };
+    tick(&mut h, "corrected PDP");
+    let p = &h.state().core.state.params.pdp;
+    assert!(p.lever_arm_correction && !p.heading_change_correction);
+    let before = fpas(&h);
+    tick(&mut h, "PDP heading-change correction");
+    assert!(h.state().core.state.params.pdp.heading_change_correction);
+    let after = fpas(&h);
+    assert_eq!(before.len(), after.len());
+    let moved = before
+        .iter()
+        .zip(&after)
+        .filter(|(a, b)| matches!((a.0, b.0), (Some(x), Some(y)) if (x - y).abs() > 1e-6))
+        .count();
+    assert!(moved * 2 > before.len(), "{moved} of {} PDP FPAs moved", before.len());
+    assert!(before.iter().zip(&after).all(|(a, b)| a.1 == b.1), "the trajectory FPAs stay");
 }

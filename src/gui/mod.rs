@@ -145,7 +145,7 @@ impl Workbench {
             side_width: self.side_width,
             params_path: self.core.state.params_path.clone(),
             dark: self.dark,
-            view3d: traj3d::View3d { refit: false, fitted_for: None, ..self.view3d.clone() },
+            view3d: traj3d::View3d { refit: false, fitted_for: None, viewport: None, ..self.view3d.clone() },
         }
     }
 
@@ -255,10 +255,16 @@ impl Workbench {
             View::Trajectories => traj3d::traj3d_ui(ui, &self.core.state, &mut self.view3d, out),
             View::Drift => stats::drift_ui(ui, &self.core.state, out),
             View::Statistics => {
-                egui::ScrollArea::both()
-                    .id_salt("stats_cell")
-                    .show(ui, |ui| stats::stats_ui(ui, &self.core.state, &self.core.stats))
-                    .inner
+                // Solid scroll bars, beside the tables: egui's floating ones are drawn over the content, and
+                // the last column (the limits of agreement) was cut under the vertical bar.
+                ui.scope(|ui| {
+                    ui.spacing_mut().scroll = egui::style::ScrollStyle::solid();
+                    egui::ScrollArea::both()
+                        .id_salt("stats_cell")
+                        .show(ui, |ui| stats::stats_ui(ui, &self.core.state, &self.core.stats))
+                        .inner
+                })
+                .inner
             }
         }
     }

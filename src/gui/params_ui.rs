@@ -3,7 +3,8 @@
 use super::param_spec::{section, SPECS};
 use super::state::{self, AppState, Command};
 use crate::model::Side;
-use crate::params::{CalibrationMode, HeadingReference, Method, OrientationSource, ParamError, Params, PRESETS};
+use crate::params::{CalibrationMode, Kind, ParamError, Params, PARAMS, PRESETS};
+use crate::workbench::param_edit;
 
 /// Draw the panel; edits come back as commands.
 pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
@@ -106,79 +107,7 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
             ui.end_row();
         }
 
-        let lbl = ui.label("method");
-        egui::ComboBox::from_id_salt("method")
-            .selected_text(p.method.as_str())
-            .show_ui(ui, |ui| {
-                for m in [Method::Both, Method::Pdp, Method::Trajectory] {
-                    ui.selectable_value(&mut p.method, m, m.as_str());
-                }
-            })
-            .response
-            .labelled_by(lbl.id);
-        reset_button(ui, p.method == d.method, "method", d.method.as_str(), out);
-        ui.end_row();
-
-        ui.label("heading reset");
-        ui.checkbox(&mut p.heading_reset, "at every stride start");
-        reset_button(ui, p.heading_reset == d.heading_reset, "heading_reset", "on", out);
-        ui.end_row();
-
-        let lbl = ui.label("heading reference");
-        let href = |h: HeadingReference| match h {
-            HeadingReference::Midpoint => "midpoint",
-            HeadingReference::StanceMean => "stance-mean",
-        };
-        egui::ComboBox::from_id_salt("heading_reference")
-            .selected_text(href(p.heading_reference))
-            .show_ui(ui, |ui| {
-                for h in [HeadingReference::Midpoint, HeadingReference::StanceMean] {
-                    ui.selectable_value(&mut p.heading_reference, h, href(h));
-                }
-            })
-            .response
-            .labelled_by(lbl.id)
-            .on_hover_text("the foot heading at the mid-stance midpoint (thesis) or its mean over the stance");
-        reset_button(ui, p.heading_reference == d.heading_reference, "heading_reference", "midpoint", out);
-        ui.end_row();
-
-        ui.label("corrected PDP").on_hover_text(
-            "carry the acceleration to the metatarsal heads before the peak deceleration search (docs/accuracy.md)",
-        );
-        ui.checkbox(&mut p.pdp.lever_arm_correction, "at the metatarsal heads");
-        reset_button(
-            ui,
-            p.pdp.lever_arm_correction == d.pdp.lever_arm_correction,
-            "pdp.lever_arm_correction",
-            "off",
-            out,
-        );
-        ui.end_row();
-
-        ui.label("turn flags").on_hover_text("flag strides in or next to a turn from the IMU alone (estimate::turns)");
-        ui.checkbox(&mut p.turns.detect, "from the IMU");
-        reset_button(ui, p.turns.detect == d.turns.detect, "turns.detect", "on", out);
-        ui.end_row();
-
-        ui.label("stance recovery").on_hover_text(
-            "search strides longer than the duration ratio × the median for a missed mid-stance (relaxed thresholds)",
-        );
-        ui.checkbox(&mut p.stance.recover_missed, "split long strides");
-        reset_button(ui, p.stance.recover_missed == d.stance.recover_missed, "stance.recover_missed", "on", out);
-        ui.end_row();
-
-        ui.label("lever arm")
-            .on_hover_text("walking vector heel-to-heel, sensor position from the manifest or the parameter file");
-        ui.checkbox(&mut p.trajectory.lever_arm_correction, "heel-to-heel walking vector");
-        reset_button(
-            ui,
-            p.trajectory.lever_arm_correction == d.trajectory.lever_arm_correction,
-            "trajectory.lever_arm_correction",
-            "off",
-            out,
-        );
-        ui.end_row();
-
+        // Who the side is taken from (not a parameter: the session's manifest, or the file's preset).
         let lbl = ui.label("side");
         let mut side = s.side_override;
         // Where the side comes from when not set here: the session's manifest, or for a single file its
@@ -208,29 +137,72 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
         ui.label("");
         ui.end_row();
 
-        let lbl = ui.label("orientation");
-        let src_name = |o: OrientationSource| match o {
-            OrientationSource::Auto => "auto",
-            OrientationSource::Vendor => "vendor",
-            OrientationSource::Strapdown => "strapdown",
-            OrientationSource::Vqf => "vqf",
+        // Every other parameter that is not a plain number, in the order of the PARAMS table (a row added
+        // there appears here by its kind: a checkbox, a menu of its serde names or a list field).
+        // The values as their TOML form: made again only when the parameters change (the defaults once).
+        let cache_id = egui::Id::unique("fpalab_params_toml");
+        let cached: Option<(Params, Option<toml::Value>)> = ui.data(|d| d.get_temp(cache_id));
+        let now = match cached {
+            Some((q, v)) if q == p => v,
+            _ => {
+                let v = toml_value(&p);
+                ui.data_mut(|d| d.insert_temp(cache_id, (p.clone(), v.clone())));
+                v
+            }
         };
-        egui::ComboBox::from_id_salt("orientation.source")
-            .selected_text(src_name(p.orientation.source))
-            .show_ui(ui, |ui| {
-                for o in [
-                    OrientationSource::Auto,
-                    OrientationSource::Vendor,
-                    OrientationSource::Strapdown,
-                    OrientationSource::Vqf,
-                ] {
-                    ui.selectable_value(&mut p.orientation.source, o, src_name(o));
+        for spec in PARAMS.iter().filter(|r| r.number().is_none() && !BELOW_THE_TABLE.contains(&r.key)) {
+            if spec.key == "calibration" {
+                continue; // drawn first, above, with what each mode runs as
+            }
+            let value = now.as_ref().and_then(|v| lookup(v, spec.key)).cloned();
+            let default = DEFAULTS.as_ref().and_then(|v| lookup(v, spec.key));
+            let is_default = value.as_ref() == default;
+            let lbl = row_label(ui, spec.label).on_hover_text(format!("{} ({}): {}", spec.label, spec.key, spec.doc));
+            let edited = match spec.kind {
+                Kind::Flag => {
+                    let mut on = value.as_ref().and_then(|v| v.as_bool()).unwrap_or(false);
+                    let r = ui.checkbox(&mut on, flag_text(spec.key)).on_hover_text(spec.doc);
+                    r.changed().then(|| on.to_string())
                 }
-            })
-            .response
-            .labelled_by(lbl.id);
-        reset_button(ui, p.orientation.source == d.orientation.source, "orientation.source", "auto", out);
-        ui.end_row();
+                Kind::Choice(options) => {
+                    let current = value.as_ref().and_then(|v| v.as_str()).unwrap_or("").to_string();
+                    let mut picked = None;
+                    egui::ComboBox::from_id_salt(spec.key)
+                        .selected_text(current.as_str())
+                        .show_ui(ui, |ui| {
+                            for o in options {
+                                if ui.selectable_label(current == *o, *o).clicked() && current != *o {
+                                    picked = Some(o.to_string());
+                                }
+                            }
+                        })
+                        .response
+                        .labelled_by(lbl.id)
+                        .on_hover_text(spec.doc);
+                    picked
+                }
+                Kind::List { example, .. } => {
+                    list_field(ui, spec.key, &value_text(value.as_ref()), example, lbl.id, error_of(spec.key).is_some())
+                }
+                Kind::Number(_) => None,
+            };
+            if let Some(text) = edited {
+                match param_edit::with_value(&p, spec, &text) {
+                    Ok(q) => p = q,
+                    Err(e) => out.push(Command::Notify(state::Message::error(e))),
+                }
+            }
+            if ui
+                .add_enabled(!is_default, egui::Button::new("reset").small())
+                .on_hover_text(format!("reset to {}", value_text(default)))
+                .clicked()
+            {
+                if let Ok(q) = param_edit::with_value(&p, spec, &value_text(default)) {
+                    p = q;
+                }
+            }
+            ui.end_row();
+        }
     });
 
     let mut sections: Vec<&str> = SPECS.iter().map(|s| section(s.key)).collect();
@@ -305,6 +277,94 @@ pub fn params_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     });
     if p != s.params {
         out.push(Command::SetParams(p));
+    }
+}
+
+/// Rows of [`PARAMS`] drawn below the numeric table rather than in the top grid.
+const BELOW_THE_TABLE: [&str; 1] = ["validation.fpa_range_deg"];
+
+/// The value at a dotted key of a parameter set's TOML form.
+fn lookup<'a>(v: &'a toml::Value, key: &str) -> Option<&'a toml::Value> {
+    key.split('.').try_fold(v, |v, k| v.get(k))
+}
+
+/// A parameter set as its TOML form (what `param_edit` reads and writes flags, choices and lists through).
+fn toml_value(p: &Params) -> Option<toml::Value> {
+    toml::from_str(&p.to_toml()).ok()
+}
+
+/// The defaults' TOML form.
+static DEFAULTS: std::sync::LazyLock<Option<toml::Value>> = std::sync::LazyLock::new(|| toml_value(&Params::default()));
+
+/// A value as `param_edit::value_text` writes it (`dynamic`, `true`, `0.19, 0, 0`; absent: `none`).
+fn value_text(v: Option<&toml::Value>) -> String {
+    match v {
+        None => "none".into(),
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(toml::Value::Array(a)) => a.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", "),
+        Some(x) => x.to_string(),
+    }
+}
+
+/// A row's name in the top grid, cut to the names' column width (whole on hover).
+fn row_label(ui: &mut egui::Ui, text: &str) -> egui::Response {
+    ui.allocate_ui_with_layout(
+        egui::vec2(LABEL_COL_W, ui.spacing().interact_size.y),
+        egui::Layout::left_to_right(egui::Align::Center),
+        |ui| {
+            ui.set_max_width(LABEL_COL_W);
+            ui.add(egui::Label::new(text).truncate())
+        },
+    )
+    .inner
+}
+
+/// What a flag's checkbox says it does when ticked (the row's name is the parameter's label).
+fn flag_text(key: &str) -> &'static str {
+    match key {
+        "heading_reset" => "at every stride start",
+        "stance.recover_missed" => "split long strides",
+        "pdp.lever_arm_correction" => "at the metatarsal heads",
+        "pdp.heading_change_correction" => "to the heel's direction",
+        "trajectory.lever_arm_correction" => "heel-to-heel walking vector",
+        "turns.detect" => "from the IMU",
+        "validation.treadmill_detection" => "from the mocap",
+        _ => "on",
+    }
+}
+
+/// A list parameter as text (`0.19, 0, 0`; empty = absent, the default): like the number fields, what is
+/// typed is applied on Enter or when the field loses focus. Returns the text to apply.
+fn list_field(
+    ui: &mut egui::Ui,
+    key: &str,
+    current: &str,
+    example: &str,
+    label: egui::Id,
+    invalid: bool,
+) -> Option<String> {
+    let id = egui::Id::unique(("fpalab_list_field", key));
+    let shown = if current == "none" { String::new() } else { current.to_string() };
+    let mut text: String = ui.data(|d| d.get_temp(id)).unwrap_or_else(|| shown.clone());
+    let r = ui
+        .add(
+            egui::TextEdit::singleline(&mut text)
+                .id(id.with("edit"))
+                .desired_width(110.0)
+                .hint_text(format!("none, e.g. {}", example.trim_matches(['[', ']']))),
+        )
+        .labelled_by(label)
+        .on_hover_text("numbers separated by commas, metres; empty for none. Press Enter to apply.");
+    if invalid {
+        let stroke = egui::Stroke::new(1.5, ui.visuals().error_fg_color);
+        ui.painter().rect_stroke(r.rect.expand(1.0), 2.0, stroke, egui::StrokeKind::Outside);
+    }
+    if r.has_focus() {
+        ui.data_mut(|d| d.insert_temp(id, text));
+        None
+    } else {
+        ui.data_mut(|d| d.remove_temp::<String>(id));
+        (r.lost_focus() && text.trim() != shown).then_some(text)
     }
 }
 

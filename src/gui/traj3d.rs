@@ -136,6 +136,9 @@ pub struct View3d {
     /// What the camera was last fitted to (trial label and frame): another trial fits it again.
     #[serde(skip)]
     pub fitted_for: Option<String>,
+    /// Where the view was drawn in the last frame, screen points (what the camera projects into).
+    #[serde(skip)]
+    pub viewport: Option<egui::Rect>,
 }
 
 /// The 3D view.
@@ -173,6 +176,7 @@ pub fn traj3d_ui(ui: &mut egui::Ui, s: &AppState, v: &mut View3d, out: &mut Vec<
     let size = ui.available_size();
     let (resp, painter) = ui.allocate_painter(size, egui::Sense::click_and_drag());
     let rect = resp.rect;
+    v.viewport = Some(rect);
     painter.rect_filled(rect, 0.0, ui.visuals().extreme_bg_color);
     if resp.dragged_by(egui::PointerButton::Primary) {
         let d = resp.drag_delta();
@@ -274,10 +278,13 @@ pub fn traj3d_ui(ui: &mut egui::Ui, s: &AppState, v: &mut View3d, out: &mut Vec<
                 painter.line_segment([Pos2::new(xe, y - 4.0), Pos2::new(xe, y + 4.0)], Stroke::new(2.0, col));
             }
             let text = if len_m >= 1.0 { format!("{len_m} m") } else { format!("{:.0} cm", len_m * 100.0) };
+            // Where the label would not fit beside the bar (an all-views cell), the length alone.
+            let room = rect.right() - (x1 + 6.0);
+            let text = if room > 160.0 { format!("{text} (at the view centre)") } else { text };
             painter.text(
                 Pos2::new(x1 + 6.0, y),
                 egui::Align2::LEFT_CENTER,
-                format!("{text} (at the view centre)"),
+                text,
                 egui::FontId::proportional(12.0),
                 col,
             );

@@ -295,7 +295,11 @@ pub fn signals_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
                     pu.hline(HLine::new(lname, v).color(THRESHOLD).style(LineStyle::dashed_dense()));
                 }
                 if let Some((a, b)) = selected {
-                    pu.span(Span::new("selected stride", a..=b).fill(SELECTED_FILL));
+                    selected_span(pu, a, b);
+                    // Its edges, in the ring colour of the per-step plots: the legend entry (the span is unnamed).
+                    for t in [a, b] {
+                        pu.vline(VLine::new(SELECTED_NAME, t).color(SELECTED_RING).width(1.0));
+                    }
                 }
                 if let Some(c) = s.cursor_s {
                     pu.vline(VLine::new("cursor", c).color(Color32::GRAY));
@@ -396,6 +400,22 @@ pub fn fit_range(ys: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 /// Highlight colour of the selected stride's points (a ring around each).
 pub const SELECTED_RING: Color32 = Color32::from_rgb(200, 40, 200);
+/// Radius of that ring, points (the points themselves are 2.5).
+pub const SELECTED_RING_RADIUS: f32 = 6.0;
+/// The selection's legend entry.
+const SELECTED_NAME: &str = "selected stride";
+
+/// The selected stride's time span, shaded. Unnamed: egui_plot writes a span's name inside it, cut to
+/// "s…" in a stride a few pixels wide; the legend entry comes from the ring (or the span's edges) instead.
+fn selected_span(pu: &mut egui_plot::PlotUi<'_>, t0_s: f64, t1_s: f64) {
+    pu.span(Span::new("", t0_s..=t1_s).fill(SELECTED_FILL));
+}
+
+/// The id of a per-step plot (the FPA plot, or with `lower` the IMU − optical one) for what is open and
+/// the y-range choice (`fit_used`): a fixed id, so its bounds can be read back from egui_plot's memory.
+pub fn steps_plot_id(s: &AppState, lower: bool, fit_used: bool) -> egui::Id {
+    egui::Id::unique(("fpalab_steps_plot", lower, fit_used, data_key(s)))
+}
 
 /// The y range of the per-step plots: fitted to the strides used in the statistics, or to every stride.
 fn y_fit_ui(ui: &mut egui::Ui, small: bool) -> bool {
@@ -506,9 +526,9 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
             pu.points(Points::new("excluded or flagged", of(name, false)).color(EXCLUDED).radius(2.0));
         }
         if let Some((k, st)) = sel {
-            pu.span(Span::new("selected stride", st.t_start_s..=st.t_end_s).fill(SELECTED_FILL));
+            selected_span(pu, st.t_start_s, st.t_end_s);
             let ring: Vec<[f64; 2]> = pts.iter().filter(|p| p.stride == k).map(|p| [p.x, p.y]).collect();
-            pu.points(Points::new("selected stride", ring).color(SELECTED_RING).radius(6.0).filled(false));
+            pu.points(Points::new(SELECTED_NAME, ring).color(SELECTED_RING).radius(SELECTED_RING_RADIUS).filled(false));
         }
     };
     let with_fit = |plot: Plot<'static>, pts: &[StepPoint]| match fit_of(pts) {
@@ -518,7 +538,7 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     // Both plots start on the same time range (the trial's), so linked they show the same span.
     let (t_lo, t_hi) = time_range(&e.time_s);
     let plot = axes(
-        legend_if_room(Plot::new(("steps_fpa", fit_used, data_key(s))), ui),
+        legend_if_room(Plot::new("steps_fpa").id(steps_plot_id(s, false, fit_used)), ui),
         "time (s)",
         "FPA (deg, toe-out +)",
         "FPA (deg)",
@@ -546,7 +566,7 @@ pub fn steps_ui(ui: &mut egui::Ui, s: &AppState, out: &mut Vec<Command>) {
     if has_ref {
         let h2 = ui.available_height() - lane_h - 4.0;
         let plot = axes(
-            legend_if_room(Plot::new(("steps_diff", fit_used, data_key(s))), ui),
+            legend_if_room(Plot::new("steps_diff").id(steps_plot_id(s, true, fit_used)), ui),
             "time (s)",
             "IMU − optical (deg)",
             "diff (deg)",

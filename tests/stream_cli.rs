@@ -68,19 +68,37 @@ fn num(s: &str) -> Option<f64> {
 }
 
 /// Every stride of a session trial and of a single file: the stream's `stride` events hold the analyze
-/// CSV's columns with the same values (FPAs within 1e-9°, times and flags exact).
+/// CSV's columns with the same values (FPAs within 1e-9°, times and flags exact). Also with fpalab's own
+/// orientation of the DOT's increments (`orientation.source = "strapdown"`), which the stream computes
+/// causally (it says so).
 #[test]
 fn jsonl_strides_equal_analyze_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let sd = dir.path().join("strapdown.toml");
+    let mut p = fpalab::params::Params::default();
+    p.orientation.source = fpalab::params::OrientationSource::Strapdown;
+    std::fs::write(&sd, p.to_toml()).unwrap();
+    let sd = sd.to_str().unwrap();
     for args in [
         vec!["sample_sessions/P01", "--trial", "NW"],
         vec!["sample_sessions/P02", "--trial", "TO", "--params", "fpalab"],
         vec!["tests/data/xio/short_walk.csv", "--preset", "xio", "--side", "right", "--calibration", "fixture"],
+        vec!["sample_sessions/P01", "--trial", "TO", "--params", sd],
+        vec!["sample_sessions/P02/nw.csv", "--side", "right", "--calibration", "none", "--params", sd],
     ] {
         let rows = analyze_rows(&args);
         let mut s: Vec<&str> = vec!["stream"];
         s.extend(&args);
         s.extend(["--jsonl", "--packet", "8"]);
-        let strides = events(&fpalab(&s), "stride");
+        let o = fpalab(&s);
+        if args.contains(&sd) {
+            let w = events(&o, "warning");
+            assert!(
+                w.iter().any(|v| v["warning"].as_str().unwrap().contains("causally, by the strapdown")),
+                "{args:?}: {w:?}"
+            );
+        }
+        let strides = events(&o, "stride");
         assert_eq!(rows.len(), strides.len(), "{args:?}");
         assert!(rows.len() > 10, "{args:?}: {} strides", rows.len());
         for (r, j) in rows.iter().zip(&strides) {
@@ -292,6 +310,28 @@ fn the_walking_calibration_settles_and_says_when() {
     let fpas: Vec<&Value> = all.iter().filter(|v| v["event"] == "fpa").collect();
     assert!(fpas.len() > 400 && fpas.iter().all(|f| f["known_at_s"].as_f64() >= c["known_at_s"].as_f64()));
     let r = all.iter().find(|v| v["event"] == "report").unwrap();
+    // The strides held back until it settled are reported apart: they are the strides that ended before
+    // the settling moment, their FPAs came at it, and the latencies of the others do not include them.
+    let t_settled = c["known_at_s"].as_f64().unwrap();
+    let held: Vec<&&Value> = fpas.iter().filter(|f| f["held_back"] == true).collect();
+    assert!(
+        held.len() + 3 >= strides as usize && held.len() < strides as usize,
+        "{} held back of {strides}",
+        held.len()
+    );
+    for f in &fpas {
+        let (end, known) = (f["t_end_s"].as_f64().unwrap(), f["known_at_s"].as_f64().unwrap());
+        if f["held_back"] == true {
+            assert_eq!(known, t_settled, "{f}");
+            assert!(t_settled - end > 0.6, "{f}: a held-back stride ended well before the settling");
+        } else {
+            assert!(known - end < 2.0, "{f}: latency of a stride not held back");
+        }
+    }
+    let ms = |k: &str, f: &str| r[k][f].as_f64().unwrap();
+    assert_eq!(r["latency_held_back"]["n"].as_u64(), Some(held.len() as u64));
+    assert_eq!(r["latency_traj"]["n"].as_u64(), Some((fpas.len() - held.len()) as u64));
+    assert!(ms("latency_traj", "max_ms") < 2000.0 && ms("latency_held_back", "max_ms") > 5000.0, "{r}");
     let w = &r["walking_settled"][0];
     assert_eq!(w["strides"], c["strides"]);
     let deg = w["deg_from_whole_trial"].as_f64().unwrap();
@@ -308,4 +348,5 @@ fn the_walking_calibration_settles_and_says_when() {
     let t = fpalab(&["stream", "sample_sessions/P01", "--trial", "NW", "--calibration", "walking", "--report"]);
     let t = String::from_utf8_lossy(&t.stdout);
     assert!(t.contains("walking calibration settled after"), "{t}");
+    assert!(t.contains("held back") && t.contains("(held back for the walking calibration)"), "{t}");
 }

@@ -159,10 +159,18 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
                     if args.trial.as_deref().is_some_and(|n| n != t.name) {
                         continue;
                     }
-                    let inputs = analysis::trial_inputs(&s, t, &data, params)
+                    let mut inputs = analysis::trial_inputs(&s, t, &data, params)
                         .with_context(|| format!("{} trial {}", s.participant, t.name))?;
+                    let raw = match inputs.recording.metadata.contains_key("orientation_source") {
+                        true => {
+                            let rec = analysis::read_session_imu(&s, &t.imu)?;
+                            let p = inputs.params.clone();
+                            raw_samples(&rec, &mut inputs, &p)?
+                        }
+                        false => None,
+                    };
                     out.push(Job {
-                        raw: None,
+                        raw,
                         walking: walking_settle(params, data.static_acc_s_mps2.as_deref())?,
                         optical: None,
                         participant: s.participant.clone(),
@@ -211,46 +219,158 @@ fn jobs(args: &Args, params: &Params) -> anyhow::Result<Vec<Job>> {
 }
 
 /// A raw recording's samples for [`crate::stream::raw::RawStream`]: specific force (m/s², S), angular rate
-/// (rad/s, S, bias not removed), and the batch's gyroscope bias (rad/s, S), given up front.
+/// (rad/s, S, bias not removed), and the batch's gyroscope bias (rad/s, S), given up front; oriented by
+/// the 6D VQF in `RawStream`, or by the estimator's causal strapdown (`strapdown`).
 struct RawSamples {
     acc: Vec<nalgebra::Vector3<f64>>,
     gyr: Vec<nalgebra::Vector3<f64>>,
     bias: nalgebra::Vector3<f64>,
+    strapdown: bool,
+    /// A recording the batch resampled, put on the batch's grid as it comes.
+    resample: Option<Resampling>,
 }
 
-/// How a raw file (no device orientation used) is oriented in the stream: with `orientation.source =
-/// vqf` on the file's own grid, sample by sample ([`RawSamples`]); otherwise the batch's orientation is
-/// replayed, and a warning says so.
+/// The input of [`crate::stream::raw::Resampler`]: times (s), validity, lost packets (`(sample after, t
+/// before, t after)`, s), and the rate (Hz, given up front).
+struct Resampling {
+    time_s: Vec<f64>,
+    valid: Vec<bool>,
+    lost: Vec<(usize, f64, f64)>,
+    rate_hz: f64,
+}
+
+/// How a recording that fpalab orients itself (`orientation.source` strapdown or vqf: a raw IMU file, or a
+/// DOT's `dv`/`dq` when asked) is oriented in the stream: causally, sample by sample ([`RawSamples`]),
+/// with the 6D VQF or the strapdown (what `auto` picks for a raw file), the gyroscope bias given up front
+/// (the whole recording's, as the batch's). A recording the batch resampled (irregular timestamps: x-io,
+/// DOT files with lost packets) is resampled as it comes ([`crate::stream::raw::Resampler`]) at the batch's
+/// rate (the whole recording's mean rate, or `orientation.resample_hz`), given up front.
 fn raw_samples(
     rec: &crate::model::ImuRecording,
     inputs: &mut TrialInputs,
     params: &Params,
 ) -> anyhow::Result<Option<RawSamples>> {
     let Some(src) = inputs.recording.metadata.get("orientation_source").cloned() else { return Ok(None) };
-    let replayed = |why: &str| {
-        format!(
-            "stream: the {src} orientation of this raw file is computed from the whole file and replayed ({why}); \
-             orientation.source = \"vqf\" streams it causally (docs/streaming.md, Raw IMUs)"
-        )
+    let strapdown = match src.as_str() {
+        "vqf" => false,
+        "strapdown" => true,
+        _ => return Ok(None),
     };
-    if src != "vqf" {
-        inputs.warnings.push(replayed("the tilt reset spreads each stance's correction over the stride before it"));
-        return Ok(None);
-    }
     let raw = crate::orientation::signals_from_raw(rec, params)?;
-    match (&rec.acc_s_mps2, &rec.gyr_s_radps, raw.resampled_from_hz) {
-        (Some(a), Some(g), None) if a.len() == rec.len() && g.len() == rec.len() => {
-            inputs.warnings.push(
-                "stream: the raw file is oriented sample by sample (6D VQF, causal); the gyroscope bias is the \
-                 whole file's (given up front)"
-                    .into(),
-            );
-            Ok(Some(RawSamples { acc: a.clone(), gyr: g.clone(), bias: raw.gyr_bias_radps.unwrap_or_default() }))
+    let (acc, gyr) = crate::orientation::raw_acc_gyr(rec)?;
+    let bias = raw.gyr_bias_radps.unwrap_or_default();
+    let how = if strapdown {
+        "the strapdown: gyroscope integration, each stance's tilt correction spread over the stride before it \
+         when that stance ends (no added latency; no early PDP)"
+    } else {
+        "the 6D VQF"
+    };
+    let bias_note = "the gyroscope bias is the whole recording's (given up front)";
+    let resample = match raw.resampled_from_hz {
+        None => {
+            inputs.warnings.push(format!("stream: oriented sample by sample, causally, by {how}; {bias_note}"));
+            None
         }
-        _ => {
-            inputs.warnings.push(replayed("resampled at the whole file's mean rate, or no Acc/Gyr columns"));
-            Ok(None)
+        Some(_) => {
+            let rate_hz = raw.signals.rate_hz;
+            let given = if params.orientation.resample_hz > 0.0 {
+                "orientation.resample_hz"
+            } else {
+                "the whole recording's mean rate, given up front"
+            };
+            inputs.warnings.push(format!(
+                "stream: resampled as it comes at {rate_hz:.2} Hz ({given}; the batch's interval means), then \
+                 oriented sample by sample, causally, by {how}; {bias_note}"
+            ));
+            let n = rec.len();
+            Some(Resampling {
+                time_s: rec.time_s.clone(),
+                valid: if rec.valid.len() == n { rec.valid.clone() } else { vec![true; n] },
+                lost: rec.gaps.iter().map(|g| (g.before_index + 1, g.t_before_s, g.t_after_s)).collect(),
+                rate_hz,
+            })
         }
+    };
+    Ok(Some(RawSamples { acc, gyr, bias, strapdown, resample }))
+}
+
+/// The samples of a job as a device would deliver them: the trial's signals replayed, or a raw file's
+/// samples resampled ([`crate::stream::raw::Resampler`], x-io) and oriented ([`crate::stream::raw::RawStream`])
+/// one at a time.
+struct Feed<'a> {
+    sig: &'a crate::signal::InertialSignals,
+    raw: Option<&'a RawSamples>,
+    orient: Option<crate::stream::raw::RawStream>,
+    resampler: Option<crate::stream::raw::Resampler>,
+    missing: Vec<u64>,
+    /// The next input sample.
+    i: usize,
+    grid: Vec<crate::stream::raw::GridSample>,
+    grid_next: usize,
+    finished: bool,
+    /// The next of the input's lost packets.
+    lost_next: usize,
+}
+
+impl<'a> Feed<'a> {
+    fn new(job: &'a Job, params: &Params) -> Self {
+        let sig = &job.inputs.signals;
+        let raw = job.raw.as_ref();
+        let orient = raw.map(|r| match r.strapdown {
+            true => crate::stream::raw::RawStream::strapdown(r.bias),
+            false => crate::stream::raw::RawStream::new(sig.rate_hz, params, r.bias),
+        });
+        let resampler = raw.and_then(|r| r.resample.as_ref()).map(|r| crate::stream::raw::Resampler::new(r.rate_hz));
+        let missing = if raw.is_some_and(|r| r.resample.is_some()) { Vec::new() } else { replay::missing_before(sig) };
+        Feed {
+            sig,
+            raw,
+            orient,
+            resampler,
+            missing,
+            i: 0,
+            grid: Vec::with_capacity(8),
+            grid_next: 0,
+            finished: false,
+            lost_next: 0,
+        }
+    }
+
+    fn next(&mut self) -> Option<StreamSample> {
+        let sig = self.sig;
+        let i = self.i;
+        let (Some(r), Some(o)) = (self.raw, self.orient.as_mut()) else {
+            self.i += 1;
+            return (i < sig.len()).then(|| replay::sample_of(sig, i, self.missing[i]));
+        };
+        let Some(res) = self.resampler.as_mut() else {
+            self.i += 1;
+            let valid = sig.valid.get(i).copied().unwrap_or(true);
+            return (i < sig.len()).then(|| o.sample(sig.time_s[i], r.acc[i], r.gyr[i], valid, self.missing[i]));
+        };
+        let input = r.resample.as_ref().expect("a resampler has its input");
+        while self.grid_next >= self.grid.len() {
+            self.grid.clear();
+            self.grid_next = 0;
+            let j = self.i;
+            if j < input.time_s.len() {
+                // Packets lost before this sample (the device's counter): the batch marks them too.
+                while let Some(&(_, t0, t1)) = input.lost.get(self.lost_next).filter(|g| g.0 <= j) {
+                    res.lost_before(t0, t1);
+                    self.lost_next += 1;
+                }
+                res.push(input.time_s[j], r.acc[j], r.gyr[j], input.valid[j], &mut self.grid);
+                self.i += 1;
+            } else if !self.finished {
+                res.finish(&mut self.grid);
+                self.finished = true;
+            } else {
+                return None;
+            }
+        }
+        let g = self.grid[self.grid_next];
+        self.grid_next += 1;
+        Some(o.sample(g.time_s, g.acc_s_mps2, g.gyr_s_radps, g.valid, g.missing_before))
     }
 }
 
@@ -318,6 +438,9 @@ struct Totals {
     early_compared: usize,
     traj_s: Vec<f64>,
     final_s: Vec<f64>,
+    /// Strides held back for the walking calibration (their FPAs came when it settled): from the stride's
+    /// end to its FPAs, s. Not in the latencies above (the wait, not the estimator's).
+    held_s: Vec<f64>,
     busy: Duration,
     /// Each walking calibration that settled: the stream's name, when, and its angle to the whole-trial
     /// (batch) walking calibration, degrees (`None` on standard input).
@@ -330,8 +453,8 @@ struct Printer<'a> {
     meta: crate::export::stride_table::TrialMeta,
     side: Side,
     calibration: &'static str,
-    /// PDP time per stride (from the FPA event), for the final row.
-    pdp_t: std::collections::HashMap<usize, (Option<f64>, f64)>,
+    /// PDP time per stride (from the FPA event), for the final row, and whether it was held back.
+    pdp_t: std::collections::HashMap<usize, (Option<f64>, bool)>,
     feedback: Option<Feedback>,
     decisions: Vec<(FeedbackDecision, f64)>,
     /// The walking calibration, once it settled.
@@ -377,13 +500,17 @@ impl Printer<'_> {
                     }
                 }
                 let latency_ms = 1000.0 * (f.known_at_s - f.t_end_s);
-                if f.fpa_traj_deg.is_some() {
-                    tot.traj_s.push(f.known_at_s - f.t_end_s);
+                if f.held_back {
+                    tot.held_s.push(f.known_at_s - f.t_end_s);
+                } else {
+                    if f.fpa_traj_deg.is_some() {
+                        tot.traj_s.push(f.known_at_s - f.t_end_s);
+                    }
+                    if let (Some(t), Some(_)) = (f.pdp_t_s, f.fpa_pdp_deg) {
+                        tot.pdp_s.push(f.known_at_s - t);
+                    }
                 }
-                if let (Some(t), Some(_)) = (f.pdp_t_s, f.fpa_pdp_deg) {
-                    tot.pdp_s.push(f.known_at_s - t);
-                }
-                self.pdp_t.insert(f.stride, (f.pdp_t_s, f.known_at_s));
+                self.pdp_t.insert(f.stride, (f.pdp_t_s, f.held_back));
                 let decision = self.feedback.as_mut().map(|fb| fb.on_fpa(f));
                 if let Some(d) = decision {
                     self.decisions.push((d, f.t_start_s));
@@ -404,6 +531,7 @@ impl Printer<'_> {
                         "yaw_change_deg": f.yaw_change_deg,
                         "known_at_s": f.known_at_s,
                         "latency_ms": latency_ms,
+                        "held_back": f.held_back,
                     });
                     writeln!(w, "{v}")?;
                     if let Some(d) = decision {
@@ -422,14 +550,15 @@ impl Printer<'_> {
                     let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
                     writeln!(
                         w,
-                        "{:>6} {:>9.3} {:>9.3} {:>9} {:>9} {:>8.3}  known {:>5.0} ms after the stride's end",
+                        "{:>6} {:>9.3} {:>9.3} {:>9} {:>9} {:>8.3}  known {:>5.0} ms after the stride's end{}",
                         f.stride,
                         f.t_start_s,
                         f.t_end_s,
                         opt(f.fpa_pdp_deg),
                         opt(f.fpa_traj_deg),
                         f.stride_length_m,
-                        latency_ms
+                        latency_ms,
+                        if f.held_back { " (held back for the walking calibration)" } else { "" }
                     )?;
                     if let Some(d) = decision {
                         match (d.gated, d.cue, d.value_deg) {
@@ -446,8 +575,10 @@ impl Printer<'_> {
             }
             StreamEvent::Stride { stride, known_at_s, .. } => {
                 tot.strides += 1;
-                tot.final_s.push(known_at_s - stride.t_end_s);
-                let pdp_t = self.pdp_t.remove(&stride.index).and_then(|p| p.0);
+                let (pdp_t, held) = self.pdp_t.remove(&stride.index).unwrap_or((None, false));
+                if !held {
+                    tot.final_s.push(known_at_s - stride.t_end_s);
+                }
                 let row = StrideRow::from_stride(&self.meta, self.side, self.calibration, stride, pdp_t);
                 if self.args.jsonl {
                     let mut v = serde_json::to_value(&row)?;
@@ -526,6 +657,7 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
     let mut cfg =
         StreamConfig::new(sig.rate_hz, t.side, t.sensor_to_foot.clone(), t.params.clone(), sig.acc_from_increments);
     cfg.walking = job.walking.clone();
+    cfg.strapdown = job.raw.as_ref().is_some_and(|r| r.strapdown);
     let mut est = StreamEstimator::new(cfg)?;
     let mut printer = Printer {
         args,
@@ -543,26 +675,28 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         settled: None,
         early: None,
     };
-    let missing = replay::missing_before(sig);
-    let mut orient = job.raw.as_ref().map(|r| crate::stream::raw::RawStream::new(sig.rate_hz, &t.params, r.bias));
+    let mut feed = Feed::new(job, &t.params);
     let mut ev = Vec::with_capacity(16);
     let mut buf: Vec<StreamSample> = Vec::with_capacity(args.packet);
     let start = Instant::now();
     let mut strides = Vec::new();
-    let n = sig.len();
-    let mut i = 0;
-    while i < n {
-        let hi = (i + args.packet).min(n);
+    let mut n = 0;
+    loop {
         buf.clear();
-        match (&mut orient, &job.raw) {
-            (Some(o), Some(r)) => buf.extend((i..hi).map(|j| {
-                let valid = sig.valid.get(j).copied().unwrap_or(true);
-                o.sample(sig.time_s[j], r.acc[j], r.gyr[j], valid, missing[j])
-            })),
-            _ => buf.extend((i..hi).map(|j| replay::sample_of(sig, j, missing[j]))),
+        let t0 = Instant::now();
+        while buf.len() < args.packet {
+            match feed.next() {
+                Some(s) => buf.push(s),
+                None => break,
+            }
         }
+        tot.busy += t0.elapsed();
+        if buf.is_empty() {
+            break;
+        }
+        n += buf.len();
         if args.realtime {
-            let due = Duration::from_secs_f64(sig.time_s[hi - 1].max(0.0));
+            let due = Duration::from_secs_f64(buf[buf.len() - 1].time_s.max(0.0));
             if let Some(wait) = due.checked_sub(start.elapsed()) {
                 std::thread::sleep(wait);
             }
@@ -577,7 +711,6 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
             printer.event(&e, w, tot)?;
         }
         w.flush()?;
-        i = hi;
     }
     let t0 = Instant::now();
     est.finish(&mut ev);
@@ -693,6 +826,7 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
     let (pdp, traj, fin) =
         (LatencySummary::of(&tot.pdp_s), LatencySummary::of(&tot.traj_s), LatencySummary::of(&tot.final_s));
     let early = LatencySummary::of(&tot.early_s);
+    let held = LatencySummary::of(&tot.held_s);
     let us_per_sample = if tot.samples > 0 { tot.busy.as_secs_f64() * 1e6 / tot.samples as f64 } else { 0.0 };
     let delay_ms = if tot.rate_hz > 0.0 { 1000.0 * tot.variance_delay as f64 / tot.rate_hz } else { 0.0 };
     if jsonl {
@@ -713,6 +847,7 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
                 "pdp_early_compared": tot.early_compared,
                 "latency_traj": l(&traj),
                 "latency_final": l(&fin),
+                "latency_held_back": l(&held),
                 "us_per_sample": us_per_sample,
                 "walking_settled": tot.settled.iter().map(|(who, c, angle)| serde_json::json!({
                     "trial": who,
@@ -742,7 +877,9 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
             s.n
         )
     };
-    writeln!(w, "{}", line("PDP early", "the peak-deceleration sample", &early))?;
+    if early.n > 0 {
+        writeln!(w, "{}", line("PDP early", "the peak-deceleration sample", &early))?;
+    }
     if tot.early_compared > 0 {
         writeln!(
             w,
@@ -753,6 +890,14 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
     writeln!(w, "{}", line("PDP FPA", "the peak-deceleration sample", &pdp))?;
     writeln!(w, "{}", line("trajectory", "the next mid-stance midpoint", &traj))?;
     writeln!(w, "{}", line("final flags", "the next mid-stance midpoint", &fin))?;
+    if held.n > 0 {
+        writeln!(w, "{}", line("held back", "the stride's end", &held))?;
+        writeln!(
+            w,
+            "              (strides that closed before the walking calibration settled get their FPAs when it \
+             does: the wait, not in the latencies above)"
+        )?;
+    }
     writeln!(w, "  processing {us_per_sample:.2} µs per sample (this run, wall clock; see benches/stream.rs)")?;
     for (who, c, angle) in &tot.settled {
         let from = angle.map_or(String::new(), |a| format!(", {a:.2}° from the whole trial's"));

@@ -72,9 +72,11 @@ pub struct RawSignals {
 }
 
 /// Acc (m/s²) and gyr (rad/s) in S from a recording: the `Acc`/`Gyr` columns, else `dv`/`dq`.
-pub(crate) type AccGyr = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
+pub type AccGyr = (Vec<Vector3<f64>>, Vec<Vector3<f64>>);
 
-pub(crate) fn raw_acc_gyr(rec: &ImuRecording) -> Result<AccGyr> {
+/// Specific force (m/s², S) and angular rate (rad/s, S) of a recording: its `Acc`/`Gyr` columns, else
+/// DOT `dv`/`dq` over the sample interval (what [`signals_from_raw`] orients).
+pub fn raw_acc_gyr(rec: &ImuRecording) -> Result<AccGyr> {
     let n = rec.len();
     match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
         (Some(a), Some(g), _, _) if a.len() == n && g.len() == n => Ok((a.clone(), g.clone())),

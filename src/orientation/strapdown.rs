@@ -41,8 +41,53 @@ fn mean_dir(acc: &[Vector3<f64>], lo: usize, hi: usize) -> Option<Vector3<f64>> 
     if lo > hi {
         return None;
     }
-    let m: Vector3<f64> = acc[lo..=hi].iter().sum::<Vector3<f64>>() / (hi + 1 - lo) as f64;
+    stance_up_s(&acc[lo..=hi])
+}
+
+/// Mean specific force direction of a stance's samples (m/s², S), unit vector (S); `None` if it is ~0:
+/// the up direction the tilt reset turns onto +z.
+pub fn stance_up_s(acc: &[Vector3<f64>]) -> Option<Vector3<f64>> {
+    if acc.is_empty() {
+        return None;
+    }
+    let m: Vector3<f64> = acc.iter().sum::<Vector3<f64>>() / acc.len() as f64;
     (m.norm() > 1e-6).then(|| m.normalize())
+}
+
+/// The orientation at the first mid-stance: the tilt that turns the stance's up direction `u_s` (S) onto
+/// +z, heading 0 (identity when there is none).
+pub fn level(u_s: Option<Vector3<f64>>) -> UnitQuaternion<f64> {
+    u_s.map(|u| tilt_correction(&u)).unwrap_or_else(UnitQuaternion::identity)
+}
+
+/// The body-frame rotation from one sample to the next (`dt_s` > 0) or the previous (`dt_s` < 0), s:
+/// `exp(ω̄·Δt)` with ω̄ the mean of the two samples' angular rates (rad/s, S).
+pub fn step_rotation(gyr_from: &Vector3<f64>, gyr_to: &Vector3<f64>, dt_s: f64) -> UnitQuaternion<f64> {
+    let w = (gyr_from + gyr_to) * 0.5;
+    exp_rotvec(&(w * dt_s))
+}
+
+/// The tilt reset at a mid-stance midpoint `b` reached from the previous one `a` (`a < b`): `q[k]` for
+/// `k = a..=b` integrated from the (corrected) `q[a]`, `u_s` the new stance's up direction (S). Turns
+/// `q[a + 1..=b]` by the share `(k − a)/(b − a)` of the correction `δ` that makes the tilt exact at `b`,
+/// and returns `δ`'s angle, degrees. `q` holds `q[a..=b]` (`q[0]` is sample `a`).
+pub fn spread_tilt_reset(q: &mut [UnitQuaternion<f64>], u_s: &Vector3<f64>) -> f64 {
+    let Some(&qb) = q.last() else { return 0.0 };
+    let delta = tilt_correction(&(qb * u_s));
+    let len = (q.len() - 1) as f64;
+    for (k, qi) in q.iter_mut().enumerate().skip(1) {
+        let f = k as f64 / len;
+        let d = UnitQuaternion::identity().slerp(&delta, f);
+        *qi = d * *qi;
+    }
+    delta.angle().to_degrees()
+}
+
+/// The unit quaternion of `q` renormalised (the last pass of [`integrate`]: the integration itself runs
+/// on the values before it).
+pub fn renormalised(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let c: Quaternion<f64> = *q.quaternion();
+    UnitQuaternion::from_quaternion(c)
 }
 
 /// Result of the strapdown integration.
@@ -68,13 +113,7 @@ pub fn integrate(acc: &[Vector3<f64>], gyr: &[Vector3<f64>], rate_hz: f64, stanc
     }
     let step = |i: usize, j: usize| -> UnitQuaternion<f64> {
         // rotation from sample i to sample j = i ± 1, body frame
-        let w = (gyr[i] + gyr[j]) * 0.5;
-        let s = if j > i { dt } else { -dt };
-        exp_rotvec(&(w * s))
-    };
-    let level = |u_s: Option<Vector3<f64>>| -> UnitQuaternion<f64> {
-        // q with R(q)·u_S = z and no yaw beyond what the shortest arc implies
-        u_s.map(|u| tilt_correction(&u)).unwrap_or_else(UnitQuaternion::identity)
+        step_rotation(&gyr[i], &gyr[j], if j > i { dt } else { -dt })
     };
     let first = stances.iter().find(|s| s.mid < n);
     let (m0, q0) = match first {
@@ -93,14 +132,7 @@ pub fn integrate(acc: &[Vector3<f64>], gyr: &[Vector3<f64>], rate_hz: f64, stanc
             q[i + 1] = q[i] * step(i, i + 1);
         }
         if let Some(u_s) = mean_dir(acc, s.start, s.end) {
-            let delta = tilt_correction(&(q[b] * u_s));
-            corr.push(delta.angle().to_degrees());
-            let len = (b - a) as f64;
-            for (k, qi) in q.iter_mut().enumerate().take(b + 1).skip(a + 1) {
-                let f = (k - a) as f64 / len;
-                let d = UnitQuaternion::identity().slerp(&delta, f);
-                *qi = d * *qi;
-            }
+            corr.push(spread_tilt_reset(&mut q[a..=b], &u_s));
         }
         a = b;
     }
@@ -108,8 +140,7 @@ pub fn integrate(acc: &[Vector3<f64>], gyr: &[Vector3<f64>], rate_hz: f64, stanc
         q[i + 1] = q[i] * step(i, i + 1);
     }
     for qi in &mut q {
-        let c: Quaternion<f64> = *qi.quaternion();
-        *qi = UnitQuaternion::from_quaternion(c);
+        *qi = renormalised(qi);
     }
     Strapdown { quat_ls: q, tilt_corrections_deg: corr }
 }

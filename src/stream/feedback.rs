@@ -326,6 +326,7 @@ mod tests {
             yaw_change_deg: yaw,
             known_at_sample: 10 * k + 14,
             known_at_s: k as f64 + 1.2,
+            held_back: false,
         }
     }
 

@@ -94,6 +94,14 @@ pub struct StreamConfig {
     /// Estimate the walking calibration from the stream itself (`sensor_to_foot` is then ignored): see
     /// [`WalkingSettle`]. `None`: the calibration is `sensor_to_foot`, given up front.
     pub walking: Option<WalkingSettle>,
+    /// Orient the samples here, causally, with the batch's strapdown (`orientation.source =
+    /// "strapdown"`, [`crate::orientation::strapdown`]): the samples' `quat_ls` is ignored; the angular
+    /// rate (gyroscope bias already removed, e.g. by [`raw::RawStream::strapdown`]) is integrated from
+    /// the first mid-stance (levelled by its specific force), and the tilt correction of each later
+    /// mid-stance is spread over the stride before it when that stance ends, the moment that stride is
+    /// computed anyway: no added latency for the FPAs and the same `q_LS` as the batch on every stride.
+    /// No early PDP (the orientation of the swing is final only when the next stance ends).
+    pub strapdown: bool,
 }
 
 /// The walking calibration estimated while streaming ([`crate::calibration::walking`], as
@@ -177,7 +185,14 @@ impl StreamConfig {
             acc_from_increments,
             max_buffer_s: DEFAULT_MAX_BUFFER_S,
             walking: None,
+            strapdown: false,
         }
+    }
+
+    /// The same, orienting the samples with the causal strapdown ([`StreamConfig::strapdown`]).
+    pub fn with_strapdown(mut self) -> Self {
+        self.strapdown = true;
+        self
     }
 
     /// The same, estimating the walking calibration from the stream ([`WalkingSettle`]).
@@ -212,6 +227,10 @@ pub struct StrideFpa {
     /// The last sample received when this was known, and its time (s).
     pub known_at_sample: usize,
     pub known_at_s: f64,
+    /// Held back for the walking calibration: the stride closed before it settled and was computed at
+    /// that moment ([`StreamEvent::CalibrationSettled`]), so `known_at_s` counts the wait for the
+    /// calibration, not the estimator's latency.
+    pub held_back: bool,
 }
 
 /// A stride's PDP FPA as soon as the next stance has started ([`crate::estimate::early_pdp`]), before
@@ -466,6 +485,15 @@ pub struct StreamEstimator {
     early_pending: Option<(Stance, usize)>,
     early_acc: Vec<Vector3<f64>>,
     early_smooth: Vec<Vector3<f64>>,
+    /// The causal strapdown ([`StreamConfig::strapdown`]): the last mid-stance the tilt was reset at and
+    /// `q_LS` there before the renormalisation (the integration continues from it, as in the batch).
+    sd_anchor: Option<(usize, UnitQuaternion<f64>)>,
+    /// The first stance, whose heading sample's `q_LS` is final only after the next stance's reset.
+    sd_first: Option<Stance>,
+    /// Tilt corrections so far, degrees (the batch's `RawSignals::tilt_corrections_deg`).
+    sd_corrections_deg: Vec<f64>,
+    /// The strides being computed now were held back for the walking calibration.
+    holding_back: bool,
 }
 
 impl StreamEstimator {
@@ -517,6 +545,10 @@ impl StreamEstimator {
             early_pending: None,
             early_acc: Vec::with_capacity(tr_cap),
             early_smooth: Vec::with_capacity(tr_cap),
+            sd_anchor: None,
+            sd_first: None,
+            sd_corrections_deg: Vec::new(),
+            holding_back: false,
             walking: cfg.walking.clone().map(|settle| Walking {
                 tilt: if settle.up_s.is_some() { "the static trial".into() } else { String::new() },
                 up_s: settle.up_s.map(|u| u.normalize()),
@@ -600,6 +632,12 @@ impl StreamEstimator {
         crate::calibration::walking_from_sums(w.up_s.as_ref()?, &w.sum_wwt, w.n_swing).ok()
     }
 
+    /// The causal strapdown's tilt corrections so far, degrees, one per mid-stance after the first
+    /// (empty without [`StreamConfig::strapdown`]).
+    pub fn tilt_corrections_deg(&self) -> &[f64] {
+        &self.sd_corrections_deg
+    }
+
     /// The latency of the stillness decision, samples: the local-variance half window.
     pub fn variance_delay_samples(&self) -> usize {
         self.half
@@ -627,7 +665,8 @@ impl StreamEstimator {
         w.time.push(s.time_s);
         w.acc.push(s.acc_s_mps2);
         w.gyr.push(s.gyr_s_radps);
-        w.quat.push(s.quat_ls);
+        // With the strapdown the orientation is made here, when the stance after the sample ends.
+        w.quat.push(if self.cfg.strapdown { UnitQuaternion::identity() } else { s.quat_ls });
         w.valid.push(s.valid);
         w.acc_norm.push(s.acc_s_mps2.norm());
         w.gyr_dps.push(s.gyr_s_radps.norm().to_degrees());
@@ -643,6 +682,7 @@ impl StreamEstimator {
     /// Early PDPs are given: the thesis PDP, and the calibration known.
     fn early_wanted(&self) -> bool {
         self.cfg.params.method.pdp()
+            && !self.cfg.strapdown
             && self.pdp_opts.is_none()
             && self.walking.as_ref().is_none_or(|w| w.settled.is_some())
     }
@@ -755,17 +795,18 @@ impl StreamEstimator {
     fn on_stance(&mut self, s1: Stance, out: &mut Vec<StreamEvent>) {
         let (ka, kt) = self.known();
         self.early_pending = None;
-        if self.psi_first_rad.is_none() && self.walking.as_ref().is_none_or(|w| w.first_quat.is_none()) {
-            let lead = self.setup.counts.max_stance_lead;
-            let i = s1.mid.max(s1.end.saturating_sub(lead));
-            if i >= self.win.base {
-                match &mut self.walking {
-                    Some(w) => w.first_quat = Some(self.win.quat_ls(i)),
-                    None => self.psi_first_rad = Some(self.setup.heading_rad(&self.win, i)),
-                }
+        if self.cfg.strapdown {
+            // Its heading sample is oriented finally only when the next stance ends (below).
+            if self.sd_first.is_none() && self.last_stance.is_none() {
+                self.sd_first = Some(s1);
             }
+        } else {
+            self.first_heading(&s1);
         }
         let Some(s0) = self.last_stance else {
+            if self.cfg.strapdown {
+                self.strapdown_reset(&[s1]);
+            }
             self.last_stance = Some(s1);
             self.n_stances = 1;
             out.push(StreamEvent::MidStance { stance: s1, known_at_sample: ka, known_at_s: kt });
@@ -785,6 +826,14 @@ impl StreamEstimator {
         }
         for st in &self.pairs[1..] {
             out.push(StreamEvent::MidStance { stance: *st, known_at_sample: ka, known_at_s: kt });
+        }
+        if self.cfg.strapdown {
+            let pairs = std::mem::take(&mut self.pairs);
+            self.strapdown_reset(&pairs[1..]);
+            self.pairs = pairs;
+            if let Some(f) = self.sd_first.take() {
+                self.first_heading(&f);
+            }
         }
         if self.walking.as_ref().is_some_and(|w| w.settled.is_none()) {
             let pairs = std::mem::take(&mut self.pairs);
@@ -823,6 +872,71 @@ impl StreamEstimator {
         }
         self.last_stance = Some(s1);
         self.finalize(self.n_strides, out);
+    }
+
+    /// The heading of the first stride (`heading_reset = false`), or the walking calibration's first
+    /// `q_LS`, from the first stance `s` (at its midpoint, or `max_stance_lead` before its end).
+    fn first_heading(&mut self, s: &Stance) {
+        if self.psi_first_rad.is_none() && self.walking.as_ref().is_none_or(|w| w.first_quat.is_none()) {
+            let lead = self.setup.counts.max_stance_lead;
+            let i = s.mid.max(s.end.saturating_sub(lead));
+            if i >= self.win.base {
+                match &mut self.walking {
+                    Some(w) => w.first_quat = Some(self.win.quat_ls(i)),
+                    None => self.psi_first_rad = Some(self.setup.heading_rad(&self.win, i)),
+                }
+            }
+        }
+    }
+
+    /// The causal strapdown at stances that just ended (in order; [`StreamConfig::strapdown`]), as
+    /// [`crate::orientation::strapdown::integrate`] does it: the first one levels the sensor at its midpoint
+    /// (the samples before it integrated backwards); at each later one the angular rate is integrated
+    /// from the previous midpoint to this one and the tilt correction is spread over those samples. Every
+    /// sample up to the newest midpoint then has the batch's `q_LS` (renormalised as the batch's last
+    /// pass). When the previous midpoint left the window (a stride longer than it, reported lost) the
+    /// stance levels the sensor afresh: the heading restarts at 0, which the heading reset of every
+    /// stride removes from the FPAs (`heading_reset = false` and the turn flags then differ from the batch).
+    fn strapdown_reset(&mut self, stances: &[Stance]) {
+        use crate::orientation::strapdown as sd;
+        let dt = 1.0 / self.cfg.rate_hz;
+        for st in stances {
+            let w = &mut self.win;
+            let base = w.base;
+            if st.start < base || st.end >= w.n {
+                continue;
+            }
+            let m = st.mid;
+            let up = sd::stance_up_s(&w.acc[st.start - base..=st.end - base]);
+            match self.sd_anchor {
+                Some((a, qa)) if a >= base && a < m => {
+                    let (lo, hi) = (a - base, m - base);
+                    w.quat[lo] = qa;
+                    for k in lo..hi {
+                        w.quat[k + 1] = w.quat[k] * sd::step_rotation(&w.gyr[k], &w.gyr[k + 1], dt);
+                    }
+                    if let Some(u) = up {
+                        self.sd_corrections_deg.push(sd::spread_tilt_reset(&mut w.quat[lo..=hi], &u));
+                    }
+                    self.sd_anchor = Some((m, w.quat[hi]));
+                    for q in &mut w.quat[lo..=hi] {
+                        *q = sd::renormalised(q);
+                    }
+                }
+                _ => {
+                    // The first stance (or the first after a lost stride): level, integrate backwards.
+                    let hi = m - base;
+                    w.quat[hi] = sd::level(up);
+                    self.sd_anchor = Some((m, w.quat[hi]));
+                    for k in (0..hi).rev() {
+                        w.quat[k] = w.quat[k + 1] * sd::step_rotation(&w.gyr[k + 1], &w.gyr[k], -dt);
+                    }
+                    for q in &mut w.quat[..=hi] {
+                        *q = sd::renormalised(q);
+                    }
+                }
+            }
+        }
     }
 
     /// The walking calibration's inputs from stances that just closed (in order): the tilt from the first
@@ -953,8 +1067,11 @@ impl StreamEstimator {
         }
         out.push(StreamEvent::CalibrationSettled(Box::new(settled)));
         for (s0, s1) in deferred {
+            // The strides that end in the stances that just closed are not late.
+            self.holding_back = !self.pairs.get(1..).is_some_and(|p| p.contains(&s1));
             self.stride(s0, s1, out);
         }
+        self.holding_back = false;
         self.finalize(if self.finished { usize::MAX } else { self.n_strides }, out);
     }
 
@@ -1074,6 +1191,7 @@ impl StreamEstimator {
             yaw_change_deg: yaw,
             known_at_sample: ka,
             known_at_s: kt,
+            held_back: self.holding_back,
         }));
         let duration_s = stride.duration_s();
         self.recent.push_back(Pending { stride, yaw_change_deg: yaw, duration_s, done: false, lost: false });
@@ -1211,6 +1329,8 @@ pub struct StrideLatency {
     pub traj_s: Option<f64>,
     /// From the stride's last sample to its final flags, s.
     pub final_s: Option<f64>,
+    /// Held back for the walking calibration ([`StrideFpa::held_back`]): these latencies are the wait.
+    pub held_back: bool,
 }
 
 /// Summary of latencies, s: median, 90th percentile and maximum.

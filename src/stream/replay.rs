@@ -58,9 +58,12 @@ pub struct Replay {
 
 impl Replay {
     /// The latencies of the PDP FPA (from the PDP sample), the trajectory FPA (from the next mid-stance,
-    /// the stride's last sample) and the final flags, s.
+    /// the stride's last sample) and the final flags, s; without the strides held back for the walking
+    /// calibration ([`StrideLatency::held_back`]: their latency is the wait for it).
     pub fn latency_summaries(&self) -> (LatencySummary, LatencySummary, LatencySummary) {
-        let pick = |f: fn(&StrideLatency) -> Option<f64>| -> Vec<f64> { self.latencies.iter().filter_map(f).collect() };
+        let pick = |f: fn(&StrideLatency) -> Option<f64>| -> Vec<f64> {
+            self.latencies.iter().filter(|l| !l.held_back).filter_map(f).collect()
+        };
         (
             LatencySummary::of(&pick(|l| l.pdp_s)),
             LatencySummary::of(&pick(|l| l.traj_s)),
@@ -126,6 +129,7 @@ pub fn collect(out: &mut Replay) {
                     pdp_s: fpa.and_then(|f| f.pdp_t_s.filter(|_| f.fpa_pdp_deg.is_some()).map(|t| f.known_at_s - t)),
                     traj_s: fpa.and_then(|f| f.fpa_traj_deg.map(|_| f.known_at_s - f.t_end_s)),
                     final_s: Some(known_at_s - stride.t_end_s),
+                    held_back: fpa.is_some_and(|f| f.held_back),
                 });
                 out.strides.push(stride.clone());
             }

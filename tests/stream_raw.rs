@@ -77,10 +77,20 @@ fn run_stream(
 ) -> (Vec<fpalab::estimate::Stride>, Vec<usize>, Vec<f64>) {
     let mut est = StreamEstimator::new(cfg).unwrap();
     let mut events = Vec::new();
+    let mut corr = Vec::new();
+    let take_new = |est: &StreamEstimator, corr: &mut Vec<f64>| {
+        let (n, recent) = est.tilt_corrections();
+        let recent: Vec<f64> = recent.collect();
+        let new = n - corr.len();
+        assert!(new <= recent.len(), "{new} new tilt corrections, {} kept", recent.len());
+        corr.extend_from_slice(&recent[recent.len() - new..]);
+    };
     for s in samples {
         est.push(s, &mut events);
+        take_new(&est, &mut corr);
     }
     est.finish(&mut events);
+    take_new(&est, &mut corr);
     let mut strides = Vec::new();
     let mut known = Vec::new();
     for e in events {
@@ -91,7 +101,7 @@ fn run_stream(
             _ => {}
         }
     }
-    (strides, known, est.tilt_corrections_deg().to_vec())
+    (strides, known, corr)
 }
 
 fn assert_same_strides(what: &str, stream: &[fpalab::estimate::Stride], batch: &[fpalab::estimate::Stride]) {

@@ -297,6 +297,9 @@ struct Walking {
     why_not: String,
 }
 
+/// The tilt corrections [`StreamEstimator::tilt_corrections`] keeps.
+pub const RECENT_TILT_CORRECTIONS: usize = 16;
+
 /// Most strides held back while the walking calibration settles (older ones are reported lost).
 const MAX_DEFERRED: usize = 512;
 
@@ -490,8 +493,10 @@ pub struct StreamEstimator {
     sd_anchor: Option<(usize, UnitQuaternion<f64>)>,
     /// The first stance, whose heading sample's `q_LS` is final only after the next stance's reset.
     sd_first: Option<Stance>,
-    /// Tilt corrections so far, degrees (the batch's `RawSignals::tilt_corrections_deg`).
-    sd_corrections_deg: Vec<f64>,
+    /// The last [`RECENT_TILT_CORRECTIONS`] tilt corrections, degrees (newest last; the batch's
+    /// `RawSignals::tilt_corrections_deg`), and how many there were.
+    sd_recent_deg: VecDeque<f64>,
+    sd_count: usize,
     /// The strides being computed now were held back for the walking calibration.
     holding_back: bool,
 }
@@ -547,7 +552,8 @@ impl StreamEstimator {
             early_smooth: Vec::with_capacity(tr_cap),
             sd_anchor: None,
             sd_first: None,
-            sd_corrections_deg: Vec::new(),
+            sd_recent_deg: VecDeque::with_capacity(RECENT_TILT_CORRECTIONS),
+            sd_count: 0,
             holding_back: false,
             walking: cfg.walking.clone().map(|settle| Walking {
                 tilt: if settle.up_s.is_some() { "the static trial".into() } else { String::new() },
@@ -632,10 +638,11 @@ impl StreamEstimator {
         crate::calibration::walking_from_sums(w.up_s.as_ref()?, &w.sum_wwt, w.n_swing).ok()
     }
 
-    /// The causal strapdown's tilt corrections so far, degrees, one per mid-stance after the first
-    /// (empty without [`StreamConfig::strapdown`]).
-    pub fn tilt_corrections_deg(&self) -> &[f64] {
-        &self.sd_corrections_deg
+    /// The causal strapdown's tilt corrections: how many so far (one per mid-stance after the first; 0
+    /// without [`StreamConfig::strapdown`]), and the last [`RECENT_TILT_CORRECTIONS`] of them, degrees,
+    /// newest last (a fixed buffer: the memory stays bounded).
+    pub fn tilt_corrections(&self) -> (usize, impl Iterator<Item = f64> + '_) {
+        (self.sd_count, self.sd_recent_deg.iter().copied())
     }
 
     /// The latency of the stillness decision, samples: the local-variance half window.
@@ -916,7 +923,12 @@ impl StreamEstimator {
                         w.quat[k + 1] = w.quat[k] * sd::step_rotation(&w.gyr[k], &w.gyr[k + 1], dt);
                     }
                     if let Some(u) = up {
-                        self.sd_corrections_deg.push(sd::spread_tilt_reset(&mut w.quat[lo..=hi], &u));
+                        let d = sd::spread_tilt_reset(&mut w.quat[lo..=hi], &u);
+                        if self.sd_recent_deg.len() == RECENT_TILT_CORRECTIONS {
+                            self.sd_recent_deg.pop_front();
+                        }
+                        self.sd_recent_deg.push_back(d);
+                        self.sd_count += 1;
                     }
                     self.sd_anchor = Some((m, w.quat[hi]));
                     for q in &mut w.quat[lo..=hi] {

@@ -156,6 +156,39 @@ fn stdin_gives_the_file_strides() {
     assert!(worst > 0.0 && worst < 0.01, "{worst}");
 }
 
+/// Standard input carries the device's orientation: asking for fpalab's own (strapdown, VQF) is refused with
+/// what to do, not streamed with other numbers than `analyze` gives for the same parameters.
+#[test]
+fn stdin_refuses_an_orientation_it_does_not_compute() {
+    let dir = tempfile::tempdir().unwrap();
+    let head: Vec<u8> =
+        std::fs::read(root().join("sample_sessions/P01/nw.csv")).unwrap().into_iter().take(400).collect();
+    for source in ["strapdown", "vqf"] {
+        let params = dir.path().join(format!("{source}.toml"));
+        std::fs::write(&params, format!("[orientation]\nsource = \"{source}\"\n")).unwrap();
+        let o = with_stdin(
+            &["stream", "-", "--side", "right", "--calibration", "none", "--params", params.to_str().unwrap()],
+            &head,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{source}: {err}");
+        assert!(
+            err.contains(&format!("orientation.source = \"{source}\"")) && err.contains("fpalab stream FILE"),
+            "{err}"
+        );
+    }
+    // The device's own orientation still streams.
+    let params = dir.path().join("vendor.toml");
+    std::fs::write(&params, "[orientation]\nsource = \"vendor\"\n").unwrap();
+    let file = std::fs::read(root().join("sample_sessions/P01/nw.csv")).unwrap();
+    let o = with_stdin(
+        &["stream", "-", "--side", "right", "--calibration", "none", "--jsonl", "--params", params.to_str().unwrap()],
+        &file,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(events(&o, "stride").len() > 30);
+}
+
 /// `--report`: the latency of each method in ms and the processing time per sample; the JSON report has
 /// the same fields, and the trajectory FPA comes within a stride of the next mid-stance.
 #[test]

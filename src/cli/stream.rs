@@ -926,6 +926,20 @@ fn session_calibration_data(path: &Path, params: &mut Params) -> anyhow::Result<
 
 fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
     let side = args.side.context("standard input needs --side left|right")?;
+    // Lines from a device bridge carry the device's orientation (`Quat_*`), which the stream uses; fpalab's
+    // own orientation (strapdown, VQF) is not computed from standard input, so asking for it is refused
+    // rather than silently giving other numbers than `analyze` with the same parameters.
+    if matches!(
+        params.orientation.source,
+        crate::params::OrientationSource::Strapdown | crate::params::OrientationSource::Vqf
+    ) {
+        bail!(
+            "standard input: orientation.source = \"{}\" is not computed from standard input (the lines' own \
+             orientation, Quat_*, is used); set orientation.source to auto or vendor, or stream the file itself \
+             (`fpalab stream FILE` orients it causally)",
+            if params.orientation.source == crate::params::OrientationSource::Vqf { "vqf" } else { "strapdown" }
+        );
+    }
     let mut walking = None;
     let cal = match (params.calibration, &args.session) {
         (CalibrationMode::None, _) => SensorToFoot::identity(),

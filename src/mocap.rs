@@ -1,6 +1,7 @@
 //! FPA from optical markers (thesis §8.1, §8.3.1): filtered trajectories, the virtual FMV marker,
 //! mocap mid-stance, reference FPA per stride, turn detection.
 
+use crate::io::text::median_in_place;
 use crate::model::{MarkerTrajectory, MocapRecording};
 use nalgebra::Vector3;
 
@@ -329,17 +330,6 @@ pub fn velocity_mps(p: &[Option<Vector3<f64>>], rate_hz: f64) -> Vec<Option<Vect
 /// Share of a heel's frames, lowest first, taken as "on the ground" for the first belt estimate.
 const GROUND_SHARE: f64 = 0.3;
 
-/// Median of the finite values (`None` when there are none).
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return None;
-    }
-    let k = v.len() / 2;
-    let (_, m, _) = v.select_nth_unstable_by(k, f64::total_cmp);
-    Some(*m)
-}
-
 /// The belt velocity of a treadmill recording, lab frame, horizontal (z = 0), m/s: how a foot standing on the
 /// belt moves. Over ground a standing foot does not move; on a treadmill it moves with the belt, so the
 /// stances of [`mocap_stances`] (a still heel) are never found and the heel-to-heel stride vector is about
@@ -363,8 +353,11 @@ pub fn treadmill_belt_velocity_mps(track: &FootTrack, params: &Params) -> Option
     }
     heights.sort_by(|a, b| a.0.total_cmp(&b.0));
     let low = &heights[..((heights.len() as f64 * GROUND_SHARE).ceil() as usize).max(1)];
-    let mut belt =
-        Vector3::new(median(low.iter().map(|x| x.1.x).collect())?, median(low.iter().map(|x| x.1.y).collect())?, 0.0);
+    let mut belt = Vector3::new(
+        median_in_place(&mut low.iter().map(|x| x.1.x).collect::<Vec<_>>())?,
+        median_in_place(&mut low.iter().map(|x| x.1.y).collect::<Vec<_>>())?,
+        0.0,
+    );
     if belt.norm() < v.treadmill_min_belt_speed_mps {
         return None;
     }

@@ -148,27 +148,21 @@ fn group(p: Proc, gid: i8, name: &str) -> Vec<u8> {
     e
 }
 
-fn build(p: Proc, float: bool, units: &str, pts: &[[f32; 4]], n_frames: usize, events: &[(f32, &str)]) -> Vec<u8> {
-    build_with(p, float, units, pts, n_frames, events, &[])
-}
-
-/// As [`build`], with more parameters (`extra`: group and parameter entries written after the others). More
-/// than 65535 frames saturate the header's 16-bit frame count at 65535, as writers do.
-fn build_with(
+/// A 100 Hz file's header (data from block 4) and the start of its parameter section: the processor byte and
+/// the POINT group's USED, SCALE (negative: float storage) and RATE. More than 65535 frames saturate the
+/// header's 16-bit frame count at 65535, as writers do.
+fn header_and_point_group(
     p: Proc,
-    float: bool,
-    units: &str,
-    pts: &[[f32; 4]],
+    n_points: usize,
+    analog_per_frame: usize,
     n_frames: usize,
-    events: &[(f32, &str)],
-    extra: &[Vec<u8>],
-) -> Vec<u8> {
-    let n_points = pts.len() / n_frames;
-    let scale: f32 = if float { -0.1 } else { 0.1 };
+    scale: f32,
+) -> (Vec<u8>, Vec<u8>) {
     let mut h = vec![0u8; 512];
     h[0] = 2;
     h[1] = 0x50;
     h[2..4].copy_from_slice(&i16b(p, n_points as i16));
+    h[4..6].copy_from_slice(&i16b(p, analog_per_frame as i16));
     h[6..8].copy_from_slice(&i16b(p, 1));
     h[8..10].copy_from_slice(&i16b(p, n_frames.min(65535) as u16 as i16));
     h[12..16].copy_from_slice(&f32b(p, scale));
@@ -180,6 +174,26 @@ fn build_with(
     ps.extend(param(p, 1, "USED", 2, &[], &i16b(p, n_points as i16)));
     ps.extend(param(p, 1, "SCALE", 4, &[], &f32b(p, scale)));
     ps.extend(param(p, 1, "RATE", 4, &[], &f32b(p, 100.0)));
+    (h, ps)
+}
+
+fn build(p: Proc, float: bool, units: &str, pts: &[[f32; 4]], n_frames: usize, events: &[(f32, &str)]) -> Vec<u8> {
+    build_with(p, float, units, pts, n_frames, events, &[])
+}
+
+/// As [`build`], with more parameters (`extra`: group and parameter entries written after the others).
+fn build_with(
+    p: Proc,
+    float: bool,
+    units: &str,
+    pts: &[[f32; 4]],
+    n_frames: usize,
+    events: &[(f32, &str)],
+    extra: &[Vec<u8>],
+) -> Vec<u8> {
+    let n_points = pts.len() / n_frames;
+    let scale: f32 = if float { -0.1 } else { 0.1 };
+    let (mut h, mut ps) = header_and_point_group(p, n_points, 0, n_frames, scale);
     let labels: String = (0..n_points).map(|k| format!("M{k:<3}")).collect();
     ps.extend(param(p, 1, "LABELS", -1, &[4, n_points as u8], labels.as_bytes()));
     ps.extend(param(p, 1, "UNITS", -1, &[units.len() as u8], units.as_bytes()));
@@ -408,22 +422,7 @@ fn build_analog(
 ) -> Vec<u8> {
     let n_ch = labels.len();
     let n_frames = values.len() / per_frame;
-    let mut h = vec![0u8; 512];
-    h[0] = 2;
-    h[1] = 0x50;
-    h[4..6].copy_from_slice(&i16b(p, (n_ch * per_frame) as i16));
-    h[6..8].copy_from_slice(&i16b(p, 1));
-    h[8..10].copy_from_slice(&i16b(p, n_frames as i16));
-    let pscale: f32 = if float { -1.0 } else { 1.0 };
-    h[12..16].copy_from_slice(&f32b(p, pscale));
-    h[16..18].copy_from_slice(&i16b(p, 4));
-    h[20..24].copy_from_slice(&f32b(p, 100.0));
-    let mut ps =
-        vec![0u8, 0x50, 2, 83 + [Proc::Intel, Proc::Dec, Proc::Mips].iter().position(|&q| q == p).unwrap() as u8 + 1];
-    ps.extend(group(p, 1, "POINT"));
-    ps.extend(param(p, 1, "USED", 2, &[], &i16b(p, 0)));
-    ps.extend(param(p, 1, "SCALE", 4, &[], &f32b(p, pscale)));
-    ps.extend(param(p, 1, "RATE", 4, &[], &f32b(p, 100.0)));
+    let (h, mut ps) = header_and_point_group(p, 0, n_ch * per_frame, n_frames, if float { -1.0 } else { 1.0 });
     ps.extend(group(p, 2, "ANALOG"));
     ps.extend(param(p, 2, "USED", 2, &[], &i16b(p, n_ch as i16)));
     ps.extend(param(p, 2, "RATE", 4, &[], &f32b(p, 100.0 * per_frame as f32)));

@@ -756,16 +756,6 @@ pub fn has_imu_channels(path: &Path, bytes: &[u8]) -> bool {
     [Inertial::Acc, Inertial::Gyr].iter().all(|w| (0..3).all(|a| found.iter().any(|f| f.1 == *w && f.2 == a)))
 }
 
-/// Median of the finite values of `v` (NaN when there are none).
-fn median_of(mut v: Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let k = v.len() / 2;
-    *v.select_nth_unstable_by(k, f64::total_cmp).1
-}
-
 /// An IMU exported to a C3D file's analog channels (a Vicon Blue Trident through Nexus: `accel.x/y/z`,
 /// `gyro.x/y/z`, `mag.x/y/z`), read as an [`ImuRecording`]: specific force in m/s², angular rate in rad/s,
 /// sensor frame S as the channels give it, magnetic field in the file's unit; one sample per analog sample
@@ -887,7 +877,8 @@ pub fn parse_imu(path: &Path, bytes: &[u8]) -> Result<ImuRecording> {
         "g" => Some(9.80665),
         _ => None,
     };
-    let med = median_of(acc.iter().map(|a| a.norm()).collect());
+    let mut norms: Vec<f64> = acc.iter().map(|a| a.norm()).filter(|x| x.is_finite()).collect();
+    let med = super::text::median_in_place(&mut norms).unwrap_or(f64::NAN);
     let plausible = |f: f64| (5.0..=15.0).contains(&(med * f));
     let factor = match stated {
         Some(f) if plausible(f) => f,

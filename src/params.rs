@@ -144,6 +144,19 @@ pub enum OrientationSource {
     Vqf,
 }
 
+/// Where the gyroscope bias removed before fpalab's own orientation comes from (issue 17).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum GyroBias {
+    /// The whole recording's: the mean over every rest VQF's rest detection finds, else over the longest
+    /// still period (needs the whole file).
+    #[default]
+    WholeFile,
+    /// Causal ([`crate::orientation::bias::CausalGyroBias`]): at each sample the estimate from the samples
+    /// up to it (the rests seen so far); none before the first rest. What a live stream can do.
+    Causal,
+}
+
 /// Mid-stance (zero-velocity) detection, thesis §6.1 (Wouda et al. 2021). Units and ranges: [`PARAMS`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -403,11 +416,18 @@ pub struct OrientationParams {
     pub resample_hz: f64,
     /// VQF accelerometer time constant τ_acc, s.
     pub vqf_tau_acc_s: f64,
+    /// Where the gyroscope bias comes from (the whole recording, or causal).
+    pub gyro_bias: GyroBias,
 }
 
 impl Default for OrientationParams {
     fn default() -> Self {
-        OrientationParams { source: OrientationSource::Auto, resample_hz: 0.0, vqf_tau_acc_s: 3.0 }
+        OrientationParams {
+            source: OrientationSource::Auto,
+            resample_hz: 0.0,
+            vqf_tau_acc_s: 3.0,
+            gyro_bias: GyroBias::WholeFile,
+        }
     }
 }
 
@@ -771,6 +791,8 @@ pub const PARAMS: &[ParamSpec] = &[
         "Resample irregular raw recordings to this rate (0 = keep the native rate)."),
     num!(orientation.vqf_tau_acc_s, "s", Range::gt(0.0), 0.05, "VQF τ_acc", "",
         "VQF accelerometer time constant τ_acc (Laidig & Seel 2023)."),
+    choice!(orientation.gyro_bias, ["whole-file", "causal"], "gyroscope bias", "",
+        "Gyroscope bias removed before fpalab's own orientation (strapdown, vqf): the mean over every rest of the whole recording (VQF rest detection), else over its longest still period (whole-file); or causal, as a live stream can: at each sample the mean over the rests seen so far (VQF rest detection, ≥ 1 s at rest), else the longest still period so far (≥ 1 s), none before either (causal; docs/streaming.md gives its cost)."),
     // [gaps]
     num!(gaps.max_lost_s, "s", Range::ge(0.0), 0.005, "max time lost in a stride", "",
         "A stride is flagged across-gap (validate: imu-gap) when more than this is lost to gaps within it while the foot moved (gaps inside a mid-stance lose nothing), or when a gap touches its mid-stance or peak-deceleration sample. Seconds, so the same at 60 and 400 Hz. 0.04 = two packets at 60 Hz: on a simulated cohort, up to two lost packets left the trajectory error unchanged, longer gaps raised its 90th percentile from 1.1° to 2.7–8.7°."),

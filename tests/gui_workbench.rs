@@ -412,6 +412,9 @@ fn layout_round_trips_through_eframe_storage() {
 /// Type `text` into the number field labelled `label` as a user does: click it (its text is selected),
 /// one key event per character with a frame after each, then Enter.
 fn type_into(h: &mut egui_kittest::Harness<'_, Workbench>, label: &str, text: &str) {
+    // Into view first: the panel scrolls, and a row more above the field can push it below the window.
+    h.get_by_role_and_label(Role::SpinButton, label).scroll_to_me();
+    h.run();
     h.get_by_role_and_label(Role::SpinButton, label).click();
     h.run();
     for c in text.chars() {

@@ -225,6 +225,8 @@ struct RawSamples {
     acc: Vec<nalgebra::Vector3<f64>>,
     gyr: Vec<nalgebra::Vector3<f64>>,
     bias: nalgebra::Vector3<f64>,
+    /// `orientation.gyro_bias = "causal"`: the bias estimated in the stream as it comes (`bias` unused).
+    causal_bias: bool,
     strapdown: bool,
     /// A recording the batch resampled, put on the batch's grid as it comes.
     resample: Option<Resampling>,
@@ -265,7 +267,14 @@ fn raw_samples(
     } else {
         "the 6D VQF"
     };
-    let bias_note = "the gyroscope bias is the whole recording's (given up front)";
+    let causal_bias = params.orientation.gyro_bias == crate::params::GyroBias::Causal;
+    let bias_note = if causal_bias {
+        "the gyroscope bias estimated as the samples come (orientation.gyro_bias = \"causal\", as the batch's: \
+         none before the first rest; strides before it are marked)"
+    } else {
+        "the gyroscope bias is the whole recording's (given up front; orientation.gyro_bias = \"causal\" \
+         estimates it as the samples come)"
+    };
     let resample = match raw.resampled_from_hz {
         None => {
             inputs.warnings.push(format!("stream: oriented sample by sample, causally, by {how}; {bias_note}"));
@@ -291,7 +300,7 @@ fn raw_samples(
             })
         }
     };
-    Ok(Some(RawSamples { acc, gyr, bias, strapdown, resample }))
+    Ok(Some(RawSamples { acc, gyr, bias, causal_bias, strapdown, resample }))
 }
 
 /// The samples of a job as a device would deliver them: the trial's signals replayed, or a raw file's
@@ -316,9 +325,16 @@ impl<'a> Feed<'a> {
     fn new(job: &'a Job, params: &Params) -> Self {
         let sig = &job.inputs.signals;
         let raw = job.raw.as_ref();
-        let orient = raw.map(|r| match r.strapdown {
-            true => crate::stream::raw::RawStream::strapdown(r.bias),
-            false => crate::stream::raw::RawStream::new(sig.rate_hz, params, r.bias),
+        let orient = raw.map(|r| {
+            let o = match r.strapdown {
+                true => crate::stream::raw::RawStream::strapdown(r.bias),
+                false => crate::stream::raw::RawStream::new(sig.rate_hz, params, r.bias),
+            };
+            if r.causal_bias {
+                o.with_causal_bias(sig.rate_hz, params)
+            } else {
+                o
+            }
         });
         let resampler = raw.and_then(|r| r.resample.as_ref()).map(|r| crate::stream::raw::Resampler::new(r.rate_hz));
         let missing = if raw.is_some_and(|r| r.resample.is_some()) { Vec::new() } else { replay::missing_before(sig) };
@@ -441,6 +457,10 @@ struct Totals {
     /// Strides held back for the walking calibration (their FPAs came when it settled): from the stride's
     /// end to its FPAs, s. Not in the latencies above (the wait, not the estimator's).
     held_s: Vec<f64>,
+    /// Strides that started before a causal gyroscope bias was known.
+    before_bias: usize,
+    /// Per stream, the gyroscope bias it used, in words.
+    bias: Vec<(String, String)>,
     busy: Duration,
     /// Each walking calibration that settled: the stream's name, when, and its angle to the whole-trial
     /// (batch) walking calibration, degrees (`None` on standard input).
@@ -461,6 +481,17 @@ struct Printer<'a> {
     settled: Option<SettledCalibration>,
     /// The early PDP waiting for its stride's FPA event.
     early: Option<crate::stream::EarlyPdp>,
+    /// A causal gyroscope bias (`orientation.gyro_bias = "causal"`): `Some(None)` while it is not known,
+    /// `Some(Some(t))` once known from `t` s on; `None` when the bias is given (or no bias is removed).
+    bias_known_s: Option<Option<f64>>,
+}
+
+impl Printer<'_> {
+    /// A stride starting at `t_start_s` (s) had no gyroscope bias removed from its first samples (a
+    /// causal bias not yet known then).
+    fn before_bias(&self, t_start_s: f64) -> bool {
+        matches!(self.bias_known_s, Some(k) if k.is_none_or(|t| t_start_s < t))
+    }
 }
 
 impl Printer<'_> {
@@ -500,6 +531,8 @@ impl Printer<'_> {
                     }
                 }
                 let latency_ms = 1000.0 * (f.known_at_s - f.t_end_s);
+                let before_bias = self.before_bias(f.t_start_s);
+                tot.before_bias += usize::from(before_bias);
                 if f.held_back {
                     tot.held_s.push(f.known_at_s - f.t_end_s);
                 } else {
@@ -533,6 +566,10 @@ impl Printer<'_> {
                         "latency_ms": latency_ms,
                         "held_back": f.held_back,
                     });
+                    let mut v = v;
+                    if self.bias_known_s.is_some() {
+                        v["before_gyro_bias"] = before_bias.into();
+                    }
                     writeln!(w, "{v}")?;
                     if let Some(d) = decision {
                         let v = serde_json::json!({
@@ -550,7 +587,7 @@ impl Printer<'_> {
                     let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
                     writeln!(
                         w,
-                        "{:>6} {:>9.3} {:>9.3} {:>9} {:>9} {:>8.3}  known {:>5.0} ms after the stride's end{}",
+                        "{:>6} {:>9.3} {:>9.3} {:>9} {:>9} {:>8.3}  known {:>5.0} ms after the stride's end{}{}",
                         f.stride,
                         f.t_start_s,
                         f.t_end_s,
@@ -558,7 +595,8 @@ impl Printer<'_> {
                         opt(f.fpa_traj_deg),
                         f.stride_length_m,
                         latency_ms,
-                        if f.held_back { " (held back for the walking calibration)" } else { "" }
+                        if f.held_back { " (held back for the walking calibration)" } else { "" },
+                        if before_bias { " (before the gyroscope bias was known: none removed)" } else { "" }
                     )?;
                     if let Some(d) = decision {
                         match (d.gated, d.cue, d.value_deg) {
@@ -674,8 +712,13 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         decisions: Vec::new(),
         settled: None,
         early: None,
+        bias_known_s: None,
     };
     let mut feed = Feed::new(job, &t.params);
+    let causal_bias = feed.orient.as_ref().is_some_and(|o| o.causal_bias().is_some());
+    if causal_bias {
+        printer.bias_known_s = Some(None);
+    }
     let mut ev = Vec::with_capacity(16);
     let mut buf: Vec<StreamSample> = Vec::with_capacity(args.packet);
     let start = Instant::now();
@@ -704,6 +747,11 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
         let t0 = Instant::now();
         est.push_all(&buf, &mut ev);
         tot.busy += t0.elapsed();
+        if causal_bias && printer.bias_known_s == Some(None) {
+            if let Some(b) = feed.orient.as_ref().and_then(|o| o.bias_settled()) {
+                printer.bias_known_s = Some(Some(b.time_s));
+            }
+        }
         for e in ev.drain(..) {
             if let StreamEvent::Stride { stride, .. } = &e {
                 strides.push(stride.clone());
@@ -746,6 +794,18 @@ fn stream_job(args: &Args, job: &Job, w: &mut impl Write, tot: &mut Totals) -> a
     if let Some(fb) = &printer.feedback {
         feedback_summary(w, args, &who, fb.config(), &printer.decisions, job.optical.as_deref())?;
     }
+    let bias = match (&job.raw, feed.orient.as_ref().and_then(|o| o.causal_bias())) {
+        (_, Some(c)) => crate::orientation::causal_bias_note(c),
+        (Some(r), None) => {
+            let b = r.bias.map(f64::to_degrees);
+            format!("whole recording's, given up front ({:.3}, {:.3}, {:.3}) °/s", b.x, b.y, b.z)
+        }
+        (None, None) => "none removed here (the device's orientation)".into(),
+    };
+    if !args.jsonl && causal_bias {
+        writeln!(w, "{who}: {bias}")?;
+    }
+    tot.bias.push((who.clone(), bias));
     tot.samples += n;
     tot.rate_hz = sig.rate_hz;
     tot.variance_delay = est.variance_delay_samples();
@@ -849,6 +909,8 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
                 "latency_final": l(&fin),
                 "latency_held_back": l(&held),
                 "us_per_sample": us_per_sample,
+                "before_gyro_bias": tot.before_bias,
+                "gyro_bias": tot.bias.iter().map(|(who, b)| serde_json::json!({"trial": who, "bias": b})).collect::<Vec<_>>(),
                 "walking_settled": tot.settled.iter().map(|(who, c, angle)| serde_json::json!({
                     "trial": who,
                     "strides": c.strides,
@@ -899,6 +961,17 @@ fn report(w: &mut impl Write, tot: &Totals, jsonl: bool) -> anyhow::Result<()> {
         )?;
     }
     writeln!(w, "  processing {us_per_sample:.2} µs per sample (this run, wall clock; see benches/stream.rs)")?;
+    for (who, b) in &tot.bias {
+        writeln!(w, "  {who}: {b}")?;
+    }
+    if tot.before_bias > 0 {
+        writeln!(
+            w,
+            "  {} strides started before the causal gyroscope bias was known (no bias removed from their first \
+             samples)",
+            tot.before_bias
+        )?;
+    }
     for (who, c, angle) in &tot.settled {
         let from = angle.map_or(String::new(), |a| format!(", {a:.2}° from the whole trial's"));
         writeln!(
@@ -995,6 +1068,7 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         decisions: Vec::new(),
         settled: None,
         early: None,
+        bias_known_s: None,
     };
     header(&mut stdout, args, "stdin", &cal, &[])?;
     let mut ev = Vec::with_capacity(16);

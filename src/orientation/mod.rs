@@ -17,13 +17,14 @@
 //! `params.orientation.resample_hz` when that is > 0, else to the recording's mean rate when the sample
 //! interval jitters by more than 1 % or repeats.
 
+pub mod bias;
 pub mod strapdown;
 pub mod vqf;
 
 use crate::calibration::{self, SensorToFoot};
 use crate::error::{Error, Result};
 use crate::model::ImuRecording;
-use crate::params::{OrientationSource, Params};
+use crate::params::{GyroBias, OrientationSource, Params};
 use crate::signal::inertial::{self, InertialSignals};
 use crate::signal::resample;
 use nalgebra::Vector3;
@@ -64,7 +65,11 @@ pub struct RawSignals {
     /// Input rate before resampling, Hz, if the recording was resampled.
     pub resampled_from_hz: Option<f64>,
     /// Gyroscope bias removed before the orientation ([`rest_gyro_bias`], else [`still_gyro_bias`]), rad/s, S.
+    /// With `orientation.gyro_bias = "causal"`: the causal estimate at the last sample (each sample had the
+    /// one known then removed, [`bias::remove_causal`]), `None` when it never settled.
     pub gyr_bias_radps: Option<Vector3<f64>>,
+    /// `orientation.gyro_bias = "causal"`: when the bias was first known (`None`: never, or whole-file).
+    pub gyr_bias_settled: Option<bias::BiasSettled>,
     /// Strapdown only: tilt correction at each stance after the first, degrees.
     pub tilt_corrections_deg: Vec<f64>,
     /// What was done, in words (for the step inspector and warnings).
@@ -125,6 +130,7 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
             source: src,
             resampled_from_hz: None,
             gyr_bias_radps: None,
+            gyr_bias_settled: None,
             tilt_corrections_deg: Vec::new(),
             notes,
         });
@@ -169,18 +175,31 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
     let mut gyr = work.gyr_s_radps.clone().unwrap_or_default();
     let n = work.len();
     let valid = if work.valid.len() == n { work.valid.clone() } else { vec![true; n] };
-    // Bias from real standing (VQF's rest detection); a recording without ≥ 1.5 s of rest falls back to
-    // the longest still period of the stance detector (gaitmap: 0.85 s of standing).
-    let rest_bias = rest_gyro_bias(&acc, &gyr, rate, 1.0);
-    let bias_from = if rest_bias.is_some() { "VQF rest detection" } else { "the longest still period" };
-    let gyr_bias_radps = rest_bias.or_else(|| still_gyro_bias(&acc, &gyr, &valid, rate, params));
-    if let Some(b) = gyr_bias_radps {
-        for g in &mut gyr {
-            *g -= b;
+    let (gyr_bias_radps, gyr_bias_settled) = match params.orientation.gyro_bias {
+        GyroBias::WholeFile => {
+            // Bias from real standing (VQF's rest detection); a recording without ≥ 1.5 s of rest falls back
+            // to the longest still period of the stance detector (gaitmap: 0.85 s of standing).
+            let rest_bias = rest_gyro_bias(&acc, &gyr, rate, bias::MIN_REST_S);
+            let bias_from = if rest_bias.is_some() { "VQF rest detection" } else { "the longest still period" };
+            let b = rest_bias.or_else(|| still_gyro_bias(&acc, &gyr, &valid, rate, params));
+            if let Some(b) = b {
+                for g in &mut gyr {
+                    *g -= b;
+                }
+                let bd = b.map(f64::to_degrees);
+                notes.push(format!(
+                    "gyroscope bias ({:.3}, {:.3}, {:.3}) °/s from {bias_from} removed",
+                    bd.x, bd.y, bd.z
+                ));
+            }
+            (b, None)
         }
-        let bd = b.map(f64::to_degrees);
-        notes.push(format!("gyroscope bias ({:.3}, {:.3}, {:.3}) °/s from {bias_from} removed", bd.x, bd.y, bd.z));
-    }
+        GyroBias::Causal => {
+            let est = bias::remove_causal(&work.time_s, &acc, &mut gyr, &valid, rate, params);
+            notes.push(causal_bias_note(&est));
+            (est.settled().map(|_| est.bias_radps()), est.settled().copied())
+        }
+    };
     let mut tilt_corrections_deg = Vec::new();
     let quat = match src {
         OrientationSource::Vqf => {
@@ -235,8 +254,34 @@ pub fn signals_from_raw(rec: &ImuRecording, params: &Params) -> Result<RawSignal
         resampled_from_hz,
         tilt_corrections_deg,
         gyr_bias_radps,
+        gyr_bias_settled,
         notes,
     })
+}
+
+/// What a causal bias estimate did, in words (the batch's note and the stream's header say the same).
+pub fn causal_bias_note(est: &bias::CausalGyroBias) -> String {
+    match est.settled() {
+        Some(s) => {
+            let (b0, b1) = (s.bias_radps.map(f64::to_degrees), est.bias_radps().map(f64::to_degrees));
+            format!(
+                "gyroscope bias causal: none removed before {:.2} s (strides starting before it have none), then \
+                 the estimate so far: first ({:.3}, {:.3}, {:.3}) °/s from {}, last ({:.3}, {:.3}, {:.3}) °/s from {}",
+                s.time_s,
+                b0.x,
+                b0.y,
+                b0.z,
+                s.from.as_str(),
+                b1.x,
+                b1.y,
+                b1.z,
+                est.from().unwrap_or(s.from).as_str(),
+            )
+        }
+        None => "gyroscope bias causal: never known (no rest of ≥ 2.5 s, no still period of ≥ 1 s): \
+                 none removed, the orientation drifts with the whole bias"
+            .into(),
+    }
 }
 
 /// The 6D VQF settings of `orientation.source = "vqf"`: `orientation.vqf_tau_acc_s`, rest detection and

@@ -194,6 +194,88 @@ fn v3(a: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
+/// VQF's rest detection on its own, one sample at a time, causal (it looks back only): the gyroscope and
+/// the specific force low-pass filtered (`rest_filter_tau_s`), rest detected once, for `rest_min_t_s`,
+/// every sample has stayed within `rest_th_gyr_dps` / `rest_th_acc_mps2` of its low-passed value and the
+/// low-passed rate within `bias_clip_dps`. [`Vqf`] runs this one; [`crate::orientation::bias`] uses it
+/// alone on the raw rate.
+#[derive(Debug, Clone)]
+pub struct RestDetector {
+    th_gyr_radps: f64,
+    th_acc_mps2: f64,
+    clip_radps: f64,
+    min_t_s: f64,
+    ts_s: f64,
+    gyr_lp: LowPass<3>,
+    acc_lp: LowPass<3>,
+    detected: bool,
+    t_s: f64,
+    last_gyr_lp: Vector3<f64>,
+}
+
+impl RestDetector {
+    /// A detector for samples `ts_s` apart with `p`'s rest thresholds.
+    pub fn new(ts_s: f64, p: &VqfParams) -> Self {
+        RestDetector {
+            th_gyr_radps: p.rest_th_gyr_dps.to_radians(),
+            th_acc_mps2: p.rest_th_acc_mps2,
+            clip_radps: p.bias_clip_dps.to_radians(),
+            min_t_s: p.rest_min_t_s,
+            ts_s,
+            gyr_lp: LowPass::new(p.rest_filter_tau_s, ts_s),
+            acc_lp: LowPass::new(p.rest_filter_tau_s, ts_s),
+            detected: false,
+            t_s: 0.0,
+            last_gyr_lp: Vector3::zeros(),
+        }
+    }
+
+    /// The gyroscope half of a sample (angular rate, rad/s, S): a deviation from its low-pass, or a
+    /// low-passed rate beyond the clip, ends the rest.
+    pub fn gyr(&mut self, gyr: &Vector3<f64>) {
+        let lp = v3(&self.gyr_lp.step(&[gyr.x, gyr.y, gyr.z]));
+        let dev = gyr - lp;
+        if dev.norm_squared() >= self.th_gyr_radps.powi(2) || lp.amax() > self.clip_radps {
+            self.t_s = 0.0;
+            self.detected = false;
+        }
+        self.last_gyr_lp = lp;
+    }
+
+    /// The accelerometer half (specific force, m/s², S; VQF skips samples of `[0 0 0]`): a deviation
+    /// ends the rest, else the rest time grows and rest is detected after `rest_min_t_s`.
+    pub fn acc(&mut self, acc: &Vector3<f64>) {
+        let lp = v3(&self.acc_lp.step(&[acc.x, acc.y, acc.z]));
+        if (acc - lp).norm_squared() >= self.th_acc_mps2.powi(2) {
+            self.t_s = 0.0;
+            self.detected = false;
+        } else {
+            self.t_s += self.ts_s;
+            if self.t_s >= self.min_t_s {
+                self.detected = true;
+            }
+        }
+    }
+
+    /// One whole sample, as [`Vqf::update`] feeds it (the accelerometer half skipped for `[0 0 0]`).
+    pub fn update(&mut self, gyr: &Vector3<f64>, acc: &Vector3<f64>) {
+        self.gyr(gyr);
+        if *acc != Vector3::zeros() {
+            self.acc(acc);
+        }
+    }
+
+    /// Whether rest is detected at the last sample.
+    pub fn detected(&self) -> bool {
+        self.detected
+    }
+
+    /// The low-passed angular rate of the last sample, rad/s, S.
+    pub fn gyr_lp_radps(&self) -> Vector3<f64> {
+        self.last_gyr_lp
+    }
+}
+
 /// The full 6D VQF (rest detection, gyroscope bias estimation at rest and in motion), one sample at a
 /// time. Quaternions rotate sensor-frame vectors into the 6D earth frame (`q_LS`, z up).
 #[derive(Debug, Clone)]
@@ -203,13 +285,9 @@ pub struct Vqf {
     q_gyr: UnitQuaternion<f64>,
     q_acc: UnitQuaternion<f64>,
     acc_lp: LowPass<3>,
-    rest_gyr_lp: LowPass<3>,
-    rest_acc_lp: LowPass<3>,
+    rest: RestDetector,
     motion_r_lp: LowPass<9>,
     motion_bias_lp: LowPass<2>,
-    rest_detected: bool,
-    rest_t_s: f64,
-    rest_last_gyr_lp: Vector3<f64>,
     /// Bias estimate, rad/s, S.
     bias: Vector3<f64>,
     /// Bias covariance, in (0.01 °/s)² as the reference keeps it.
@@ -235,13 +313,9 @@ impl Vqf {
             q_gyr: UnitQuaternion::identity(),
             q_acc: UnitQuaternion::identity(),
             acc_lp: LowPass::new(p.tau_acc_s, ts_s),
-            rest_gyr_lp: LowPass::new(p.rest_filter_tau_s, ts_s),
-            rest_acc_lp: LowPass::new(p.rest_filter_tau_s, ts_s),
+            rest: RestDetector::new(ts_s, &p),
             motion_r_lp: LowPass::new(p.tau_acc_s, ts_s),
             motion_bias_lp: LowPass::new(p.tau_acc_s, ts_s),
-            rest_detected: false,
-            rest_t_s: 0.0,
-            rest_last_gyr_lp: Vector3::zeros(),
             bias: Vector3::zeros(),
             bias_p: nalgebra::Matrix3::identity() * bias_p0,
             bias_p0,
@@ -262,7 +336,7 @@ impl Vqf {
     }
     /// Whether rest is detected at the last sample.
     pub fn rest_detected(&self) -> bool {
-        self.rest_detected
+        self.rest.detected()
     }
 
     /// Feed one sample: specific force (m/s², S) and angular rate (rad/s, S).
@@ -272,15 +346,8 @@ impl Vqf {
     }
 
     fn update_gyr(&mut self, gyr: &Vector3<f64>) {
-        let clip = self.p.bias_clip_dps.to_radians();
         if self.p.rest_bias_est {
-            let lp = v3(&self.rest_gyr_lp.step(&[gyr.x, gyr.y, gyr.z]));
-            let dev = gyr - lp;
-            if dev.norm_squared() >= self.p.rest_th_gyr_dps.to_radians().powi(2) || lp.amax() > clip {
-                self.rest_t_s = 0.0;
-                self.rest_detected = false;
-            }
-            self.rest_last_gyr_lp = lp;
+            self.rest.gyr(gyr);
         }
         let g = gyr - self.bias;
         let n = g.norm();
@@ -298,16 +365,7 @@ impl Vqf {
         }
         let ts = self.ts_s;
         if self.p.rest_bias_est {
-            let lp = v3(&self.rest_acc_lp.step(&[acc.x, acc.y, acc.z]));
-            if (acc - lp).norm_squared() >= self.p.rest_th_acc_mps2.powi(2) {
-                self.rest_t_s = 0.0;
-                self.rest_detected = false;
-            } else {
-                self.rest_t_s += ts;
-                if self.rest_t_s >= self.p.rest_min_t_s {
-                    self.rest_detected = true;
-                }
-            }
+            self.rest.acc(acc);
         }
         let a_i = self.q_gyr * acc;
         let lp = v3(&self.acc_lp.step(&[a_i.x, a_i.y, a_i.z]));
@@ -335,8 +393,8 @@ impl Vqf {
         let rb = [rr[0] * b.x + rr[1] * b.y + rr[2] * b.z, rr[3] * b.x + rr[4] * b.y + rr[5] * b.z];
         let rf = self.motion_r_lp.step(&rr);
         let bl = self.motion_bias_lp.step(&rb);
-        let (h, err, w) = if self.rest_detected && self.p.rest_bias_est {
-            (nalgebra::Matrix3::identity(), self.rest_last_gyr_lp - b, Vector3::repeat(self.bias_rest_w))
+        let (h, err, w) = if self.rest.detected() && self.p.rest_bias_est {
+            (nalgebra::Matrix3::identity(), self.rest.gyr_lp_radps() - b, Vector3::repeat(self.bias_rest_w))
         } else if self.p.motion_bias_est {
             let h = nalgebra::Matrix3::new(rf[0], rf[1], rf[2], rf[3], rf[4], rf[5], rf[6], rf[7], rf[8]);
             let hb = h * b;

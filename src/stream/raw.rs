@@ -14,6 +14,7 @@
 //! non-causal is in docs/streaming.md ("Raw IMUs").
 
 use super::StreamSample;
+use crate::orientation::bias::{BiasSettled, CausalGyroBias};
 use crate::orientation::vqf::Vqf;
 use crate::params::Params;
 use nalgebra::Vector3;
@@ -26,6 +27,8 @@ use nalgebra::Vector3;
 pub struct RawStream {
     vqf: Option<Vqf>,
     gyr_bias_radps: Vector3<f64>,
+    /// The bias estimated here, causally ([`RawStream::with_causal_bias`]), instead of the given one.
+    causal: Option<CausalGyroBias>,
 }
 
 impl RawStream {
@@ -33,13 +36,37 @@ impl RawStream {
     /// sensor frame S; the batch's value for a replayed file, or one from a standing period before the
     /// walk).
     pub fn new(rate_hz: f64, params: &Params, gyr_bias_radps: Vector3<f64>) -> Self {
-        RawStream { vqf: Some(Vqf::new(1.0 / rate_hz, crate::orientation::vqf_params(params))), gyr_bias_radps }
+        RawStream {
+            vqf: Some(Vqf::new(1.0 / rate_hz, crate::orientation::vqf_params(params))),
+            gyr_bias_radps,
+            causal: None,
+        }
     }
 
     /// For the estimator's strapdown ([`super::StreamConfig::with_strapdown`]): the bias `gyr_bias_radps`
     /// (rad/s, S) removed, `quat_ls` left as the identity (the estimator orients the samples itself).
     pub fn strapdown(gyr_bias_radps: Vector3<f64>) -> Self {
-        RawStream { vqf: None, gyr_bias_radps }
+        RawStream { vqf: None, gyr_bias_radps, causal: None }
+    }
+
+    /// The same, with the gyroscope bias estimated here, causally, instead of the given one
+    /// ([`CausalGyroBias`] at `rate_hz`, Hz, the samples' rate, with `params`' stance detector): each
+    /// sample has the estimate after it removed, as `orientation.gyro_bias = "causal"` removes it in the
+    /// batch; zero before it is first known ([`Self::bias_settled`]).
+    pub fn with_causal_bias(mut self, rate_hz: f64, params: &Params) -> Self {
+        self.causal = Some(CausalGyroBias::new(rate_hz, params));
+        self.gyr_bias_radps = Vector3::zeros();
+        self
+    }
+
+    /// The causal bias estimator, when [`Self::with_causal_bias`] made one.
+    pub fn causal_bias(&self) -> Option<&CausalGyroBias> {
+        self.causal.as_ref()
+    }
+
+    /// When the causal bias was first known (`None`: not yet, or the bias was given).
+    pub fn bias_settled(&self) -> Option<&BiasSettled> {
+        self.causal.as_ref()?.settled()
     }
 
     /// The stream sample of one raw sample: specific force `acc_s_mps2` (m/s², S), angular rate
@@ -53,6 +80,9 @@ impl RawStream {
         valid: bool,
         missing_before: u64,
     ) -> StreamSample {
+        if let Some(c) = &mut self.causal {
+            self.gyr_bias_radps = c.update(time_s, &acc_s_mps2, &gyr_s_radps, valid);
+        }
         let gyr = gyr_s_radps - self.gyr_bias_radps;
         let quat_ls = match &mut self.vqf {
             Some(v) => {

@@ -399,8 +399,19 @@ pub fn trial_inputs(
     data: &CalibrationData,
     params: &Params,
 ) -> Result<TrialInputs> {
+    trial_inputs_read(session, data, params, read_session_imu(session, &trial.imu))
+}
+
+/// [`trial_inputs`] with the trial's IMU file already read (`recording`: [`read_session_imu`] of the
+/// trial's `imu`, e.g. read while the calibration trials were).
+pub fn trial_inputs_read(
+    session: &Session,
+    data: &CalibrationData,
+    params: &Params,
+    recording: Result<ImuRecording>,
+) -> Result<TrialInputs> {
     let params = &*session_params(data, params);
-    let (recording, signals, mut warnings) = recording_signals(read_session_imu(session, &trial.imu)?, params)?;
+    let (recording, signals, mut warnings) = recording_signals(recording?, params)?;
     warnings.extend(default_sensor_position_warning(params));
     warnings.extend(data.warnings.iter().cloned());
     let mode = data.supported_mode(params.calibration);
@@ -423,8 +434,20 @@ pub fn analyze_trial(
     data: &CalibrationData,
     params: &Params,
 ) -> Result<TrialAnalysis> {
+    analyze_trial_read(session, trial, data, params, read_session_imu(session, &trial.imu))
+}
+
+/// [`analyze_trial`] with the trial's IMU file already read (`recording`: [`read_session_imu`] of
+/// `trial.imu`; `fpalab analyze` reads it while it reads the calibration trials).
+pub fn analyze_trial_read(
+    session: &Session,
+    trial: &TrialSpec,
+    data: &CalibrationData,
+    params: &Params,
+    recording: Result<ImuRecording>,
+) -> Result<TrialAnalysis> {
     let TrialInputs { recording, signals, sensor_to_foot: cal, params, mut warnings, .. } =
-        trial_inputs(session, trial, data, params)?;
+        trial_inputs_read(session, data, params, recording)?;
     let params = &params;
     let estimate = estimate::run(&signals, &cal, session.side, params)?;
     warnings.extend(estimate::plausibility::check(&estimate, params));

@@ -169,17 +169,21 @@ pub fn analyze_sessions(
             if let Some(side) = side {
                 s.side = side;
             }
-            let data = analysis::load_calibration_data(&s)
-                .with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
+            let selected: Vec<_> = s.trials.iter().filter(|t| trial.is_none_or(|n| n == t.name)).collect();
+            // The first selected trial's IMU file is read while the calibration trials are: for one trial,
+            // reading it is most of the command's time. Errors come in the same order as before.
+            let (data, mut first) = rayon::join(
+                || analysis::load_calibration_data(&s),
+                || selected.first().map(|t| analysis::read_session_imu(&s, &t.imu)),
+            );
+            let data = data.with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
             let mut out = Vec::new();
-            for t in &s.trials {
-                if trial.is_some_and(|n| n != t.name) {
-                    continue;
-                }
-                out.push(
-                    analysis::analyze_trial(&s, t, &data, params)
-                        .with_context(|| format!("{} trial {}", s.participant, t.name))?,
-                );
+            for t in selected {
+                let a = match first.take() {
+                    Some(rec) => analysis::analyze_trial_read(&s, t, &data, params, rec),
+                    None => analysis::analyze_trial(&s, t, &data, params),
+                };
+                out.push(a.with_context(|| format!("{} trial {}", s.participant, t.name))?);
             }
             if let Some(b) = &bar {
                 b.inc(1);

@@ -16,10 +16,11 @@ use std::path::Path;
 /// Format name shown to users.
 pub const FORMAT: &str = "Movella DOT CSV";
 
-/// Read a Movella DOT CSV file. The file is read in blocks of whole lines ([`BLOCK_BYTES`]), so its text is
-/// never held whole beside the samples (an hour at 120 Hz in full precision is 135 MB of text, 56 MB of
-/// samples). The first row that is not plain (or any error) sends it to [`parse`] of the whole file, so the
-/// recording, and every message with its line and column, are exactly [`parse`]'s.
+/// Read a Movella DOT CSV file. The file is read in parts of [`BLOCK_BYTES`], each in line-aligned pieces
+/// read from the file and parsed on the thread pool, so its text is never held whole beside the samples
+/// (an hour at 120 Hz in full precision is 135 MB of text, 56 MB of samples) and no thread reads the file
+/// while the others wait. The first row that is not plain (or any error) sends it to [`parse`] of the whole
+/// file, so the recording, and every message with its line and column, are exactly [`parse`]'s.
 pub fn read(path: &Path) -> Result<ImuRecording> {
     if let Some(rec) = read_in_blocks(path, BLOCK_BYTES) {
         return Ok(rec);
@@ -28,8 +29,8 @@ pub fn read(path: &Path) -> Result<ImuRecording> {
     parse(path, &bytes)
 }
 
-/// The block size of [`read`], bytes.
-pub const BLOCK_BYTES: usize = 4 << 20;
+/// The part size of [`read`], bytes: the rows of one part are added in order while the next part is read.
+pub const BLOCK_BYTES: usize = 2 << 20;
 
 /// Whether `line` is the DOT column-header row (first field `PacketCounter` or `SampleTimeFine`).
 pub(crate) fn is_header_line(line: &str) -> bool {
@@ -154,75 +155,158 @@ fn read_head<'a>(path: &Path, text: &'a str, t: &TextFlags) -> Result<Head<'a>> 
     Ok(Head { rec, stated_rate, sep, header_ln, header_line, body_start: lines.pos() })
 }
 
-/// [`read`] without the fallback: the file in blocks of `block` bytes (whole lines each; a line longer
-/// than a block, a file that is not UTF-8, a row that is not plain or any error gives `None`).
+/// The bytes [`read`] reads first for the preamble and the header (they must be in it).
+const HEAD_BYTES: usize = 1 << 17;
+
+/// The longest line [`read`] reads in pieces, bytes (a longer one sends the file to [`parse`]).
+const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// [`read`] without the fallback: the preamble and header from the first [`HEAD_BYTES`], then the body in
+/// parts of `block` bytes, each read straight from the file in line-aligned pieces on the thread pool
+/// (reading, UTF-8 check and rows in each piece's thread) while the previous part's rows are added in
+/// order. A line longer than [`MAX_LINE_BYTES`], a file that is not UTF-8, a row that is not plain or any
+/// error gives `None`.
 fn read_in_blocks(path: &Path, block: usize) -> Option<ImuRecording> {
-    use std::io::{Read, Seek, SeekFrom};
-    let mut f = std::fs::File::open(path).ok()?;
-    let len = f.metadata().ok()?.len();
-    if len == 0 || !f.metadata().ok()?.is_file() {
+    let f = std::fs::File::open(path).ok()?;
+    let meta = f.metadata().ok()?;
+    let len = usize::try_from(meta.len()).ok()?;
+    if len == 0 || !meta.is_file() {
         return None;
     }
     // The last byte, for the "no final newline" note.
-    f.seek(SeekFrom::End(-1)).ok()?;
     let mut last = [0u8; 1];
-    f.read_exact(&mut last).ok()?;
-    f.seek(SeekFrom::Start(0)).ok()?;
-    // The first block must hold the first 64 KiB (where `text::decode` looks for CRLF) and the header.
-    let block = block.max(1 << 17);
-    let mut buf = vec![0u8; block];
-    let (mut filled, mut eof) = fill(&mut f, &mut buf, 0)?;
-    let bom = buf[..filled].starts_with(b"\xEF\xBB\xBF");
+    (read_at(&f, &mut last, len - 1)? == 1).then_some(())?;
+    // The head must hold the first 64 KiB (where `text::decode` looks for CRLF) and the header.
+    let mut buf = vec![0u8; len.min(HEAD_BYTES)];
+    (read_at(&f, &mut buf, 0)? == buf.len()).then_some(())?;
+    let eof = buf.len() == len;
+    let bom = buf.starts_with(b"\xEF\xBB\xBF");
     let off = if bom { 3 } else { 0 };
-    let head_end = if eof { filled } else { off + buf[off..filled].iter().rposition(|&b| b == b'\n')? + 1 };
+    let head_end = if eof { buf.len() } else { off + buf[off..].iter().rposition(|&b| b == b'\n')? + 1 };
     let head_text = std::str::from_utf8(&buf[off..head_end]).ok()?;
-    let flags = TextFlags {
-        had_bom: bom,
-        lossy: false,
-        crlf: text::has_crlf(&buf[off..filled]),
-        no_final_newline: last[0] != b'\n',
-    };
+    let flags =
+        TextFlags { had_bom: bom, lossy: false, crlf: text::has_crlf(&buf[off..]), no_final_newline: last[0] != b'\n' };
     let head = read_head(path, head_text, &flags).ok()?;
     let header = head.header_line.to_string();
     let (stated_rate, sep, header_ln, body_start) = (head.stated_rate, head.sep, head.header_ln, head.body_start);
     let mut rec = head.rec;
     let table =
         Table { vendor: Vendor::Dot, sep, header_line_no: header_ln, header: &header, stated_rate_hz: stated_rate };
-    // Rows expected from the first block's line lengths (more only cost a reallocation).
+    // Rows expected from the head's line lengths (more only cost a reallocation).
     let sample = &buf[off + body_start..head_end];
     let lines = sample.iter().filter(|&&b| b == b'\n').count().max(1);
     let expected = (len as f64 * lines as f64 / sample.len().max(1) as f64 * 1.01) as usize + 64;
+    drop(buf);
     let mut body = xsens::BodyBlocks::new(path, &table, expected)?;
-    let mut start = off + body_start;
+    // The body's lines by where they start: part [a, b) holds the lines starting in it, in `n` pieces.
+    let body_off = off + body_start;
+    let part = block.max(HEAD_BYTES);
+    let threads = rayon::current_num_threads();
+    let (mut a, mut rows) = (body_off, Vec::new());
     loop {
-        let end = if eof { filled } else { start + buf[start..filled].iter().rposition(|&b| b == b'\n')? + 1 };
-        let piece = &buf[start..end];
-        std::str::from_utf8(piece).ok()?;
-        body.feed(piece)?;
-        if eof {
+        let b = (a + part).min(len);
+        let n = match b - a {
+            0 => 0,
+            k if k < 1 << 18 => 1,
+            _ => 4 * threads,
+        };
+        let step = (b - a).div_ceil(n.max(1));
+        rows = body.take_while_reading(rows, n, |k, reader| {
+            let pa = a + k * step;
+            let pb = (pa + step).min(b);
+            let piece = |bytes: &[u8]| reader.read(bytes);
+            read_piece(&f, pa, pb, pa == body_off, len, &piece)
+        })?;
+        if n == 0 {
             break;
         }
-        buf.copy_within(end..filled, 0);
-        filled -= end;
-        start = 0;
-        (filled, eof) = fill(&mut f, &mut buf, filled)?;
+        a = b;
     }
     body.finish(path, &table, &mut rec)?;
     Some(rec)
 }
 
-/// Read from `f` into `buf[filled..]` until it is full or the file ends: the bytes now in `buf` and
-/// whether the file ended.
-fn fill(f: &mut impl std::io::Read, buf: &mut [u8], mut filled: usize) -> Option<(usize, bool)> {
+thread_local! {
+    /// The bytes of the piece [`read_piece`] reads on this thread (kept: no fresh pages for every piece).
+    static PIECE: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The lines of the file `f` (`len` bytes) that start in `pa..pb`, read from the file, checked to be UTF-8
+/// and given to `read` (whole lines; nothing when no line starts there). `first`: `pa` is a line start (the
+/// body's first byte). `None`: the file could not be read, is not UTF-8 there, a line is longer than
+/// [`MAX_LINE_BYTES`], or `read` refused the lines.
+fn read_piece<T>(
+    f: &std::fs::File,
+    pa: usize,
+    pb: usize,
+    first: bool,
+    len: usize,
+    read: &dyn Fn(&[u8]) -> Option<T>,
+) -> Option<T> {
+    if pa >= pb {
+        return read(&[]);
+    }
+    PIECE.with_borrow_mut(|buf| {
+        // From the byte before `pa` (a `\n` there makes `pa` a line start) to a little past `pb`. The first
+        // line starting in `pa..pb` is after the first `\n` in `pa - 1..pb - 1`.
+        let from = if first { pa } else { pa - 1 };
+        let mut to = (pb + 4096).min(len);
+        buf.resize(to - from, 0);
+        (read_at(f, buf, from)? == buf.len()).then_some(())?;
+        let start = if first {
+            0
+        } else {
+            match buf[..pb - 1 - from].iter().position(|&c| c == b'\n') {
+                Some(p) => p + 1,
+                None => return read(&[]),
+            }
+        };
+        // The last line starting before `pb` ends at the first `\n` from `pb - 1` on (or at the file's end).
+        let mut seek = (pb - 1 - from).max(start);
+        let end = loop {
+            if let Some(q) = buf[seek..].iter().position(|&c| c == b'\n') {
+                break seek + q + 1;
+            }
+            if to == len {
+                break buf.len();
+            }
+            if to - pb > MAX_LINE_BYTES {
+                return None;
+            }
+            seek = buf.len();
+            let more = (to - from).min(len - to);
+            buf.resize(to - from + more, 0);
+            (read_at(f, &mut buf[seek..], to)? == more).then_some(())?;
+            to += more;
+        };
+        let lines = &buf[start..end];
+        std::str::from_utf8(lines).ok()?;
+        read(lines)
+    })
+}
+
+/// Read from `f` at byte `at` into `buf` until it is full or the file ends: the bytes read.
+fn read_at(f: &std::fs::File, buf: &mut [u8], at: usize) -> Option<usize> {
+    #[cfg(unix)]
+    use std::os::unix::fs::FileExt;
+    #[cfg(windows)]
+    use std::os::windows::fs::FileExt;
+    let mut filled = 0;
     while filled < buf.len() {
-        match f.read(&mut buf[filled..]) {
-            Ok(0) => return Some((filled, true)),
+        #[cfg(unix)]
+        let r = f.read_at(&mut buf[filled..], (at + filled) as u64);
+        #[cfg(windows)]
+        let r = f.seek_read(&mut buf[filled..], (at + filled) as u64);
+        #[cfg(not(any(unix, windows)))]
+        let r: std::io::Result<usize> = Err(std::io::ErrorKind::Unsupported.into());
+        match r {
+            Ok(0) => break,
             Ok(k) => filled += k,
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
             Err(_) => return None,
         }
     }
-    Some((filled, false))
+    Some(filled)
 }
 
 #[cfg(test)]
@@ -400,6 +484,65 @@ mod tests {
         }
     }
 
+    #[test]
+    fn pieces_hold_every_line_once() {
+        // Any cut of the body into pieces gives back the body, each line in the piece where it starts:
+        // cuts at every byte (line starts, line ends, `\r`, blank lines), the file with and without a
+        // final newline, lines longer than the 4 KiB read past a piece's end.
+        let dir = tempfile::tempdir().unwrap();
+        let mut body = String::new();
+        for k in 0..40 {
+            body.push_str(&format!("{k}, {}\n", "7".repeat((k * 37) % 50)));
+            if k % 9 == 0 {
+                body.push_str("\n  \r\n");
+            }
+            if k == 20 {
+                body.push_str(&format!("{}\r\n", "8".repeat(9000)));
+            }
+        }
+        for text in [format!("head\n{body}"), format!("head\n{}", body.trim_end())] {
+            let path = dir.path().join("p.csv");
+            std::fs::write(&path, &text).unwrap();
+            let f = std::fs::File::open(&path).unwrap();
+            let (start, len) = (5, text.len());
+            let copy = |b: &[u8]| Some(b.to_vec());
+            let pieces = |cuts: &[usize]| -> Vec<u8> {
+                let mut got = Vec::new();
+                for w in cuts.windows(2) {
+                    got.extend(read_piece(&f, w[0], w[1], w[0] == start, len, &copy).unwrap());
+                }
+                got
+            };
+            for c in start..=len {
+                assert_eq!(pieces(&[start, c, len]), text.as_bytes()[start..], "cut at {c}");
+            }
+            // Pieces of 1, 2, 3, 50 and 301 bytes: most inside a line, many ending at a line's end.
+            for w in [1, 2, 3, 50, 301] {
+                let cuts: Vec<usize> = (start..len).step_by(w).chain([len]).collect();
+                assert_eq!(pieces(&cuts), text.as_bytes()[start..], "pieces of {w} B");
+            }
+            let mut seed = 7u64;
+            for _ in 0..200 {
+                let mut cuts = vec![start, len];
+                for _ in 0..6 {
+                    seed ^= seed << 13;
+                    seed ^= seed >> 7;
+                    seed ^= seed << 17;
+                    cuts.push(start + (seed as usize) % (len - start));
+                }
+                cuts.sort_unstable();
+                assert_eq!(pieces(&cuts), text.as_bytes()[start..], "cuts {cuts:?}");
+            }
+        }
+        // A line longer than MAX_LINE_BYTES: no pieces (the caller reads the whole file).
+        let path = dir.path().join("long.csv");
+        std::fs::write(&path, format!("head\n1\n{}\n2\n", "9".repeat(MAX_LINE_BYTES + 5000))).unwrap();
+        let f = std::fs::File::open(&path).unwrap();
+        assert!(
+            read_piece(&f, 5, 9, true, std::fs::metadata(&path).unwrap().len() as usize, &|b| Some(b.len())).is_none()
+        );
+    }
+
     /// [`read`] with blocks of `block` bytes: the blocks, else the whole file.
     fn read_blocks(path: &Path, block: usize) -> Result<ImuRecording> {
         match read_in_blocks(path, block) {
@@ -410,7 +553,7 @@ mod tests {
 
     #[test]
     fn blocks_read_exactly_like_the_whole_text() {
-        // The smallest block (128 KiB) over files of 3000 and 9000 rows (0.3–3 MB): many block seams, in
+        // Small parts (128 and 256 KiB) over files of 3000 and 9000 rows (0.3–3 MB): many part and piece seams, in
         // every dialect, with CRLF, a BOM, no final newline, blank lines; then errors and odd rows at
         // random places (the blocks give up and the whole file is read: the same message).
         let dir = tempfile::tempdir().unwrap();
@@ -442,6 +585,13 @@ mod tests {
             files.push((format!("{d:?} bom, final newline"), format!("\u{feff}{text}\n").into_bytes(), true));
             let blank = text.replacen("\n2000,", "\n\n  \n2000,", 1).replacen("\n2000, ", "\n\n\n2000, ", 1);
             files.push((format!("{d:?} blank lines"), blank.into_bytes(), true));
+            // A row 200 kB long (spaces after its last cell) spans several pieces of a part; one longer than
+            // MAX_LINE_BYTES sends the file to the whole-text reader (the same recording).
+            for (pad, plain) in [(200_000, true), (MAX_LINE_BYTES + 10, false)] {
+                let at = text.find("\n1500,").unwrap();
+                let long = format!("{}{}{}", &text[..at], " ".repeat(pad), &text[at..]);
+                files.push((format!("{d:?} a row of {pad} B"), long.into_bytes(), plain));
+            }
             let mut seed = 0x2545_f491_4f6c_dd1du64 ^ n;
             for k in 0..12 {
                 seed ^= seed << 13;
@@ -467,7 +617,8 @@ mod tests {
             if *plain {
                 assert!(read_in_blocks(&path, 1 << 17).is_some(), "{what}: not read in blocks");
             }
-            for block in [1 << 17, BLOCK_BYTES] {
+            // Parts of one piece (128 KiB), of 8 pieces of 32 KiB (256 KiB), and the default.
+            for block in [1 << 17, 1 << 18, BLOCK_BYTES] {
                 let got = summary(&read_blocks(&path, block));
                 assert!(got == want, "{what}, blocks of {block} B: differs from the whole text");
             }

@@ -1013,7 +1013,7 @@ mod fast {
     }
 
     /// One chunk's rows: the integer cells, the status flags and the group rows.
-    struct Chunk {
+    pub(crate) struct Chunk {
         stf: Vec<u64>,
         pc: Vec<u64>,
         status: Vec<bool>,
@@ -1030,19 +1030,13 @@ mod fast {
         Some(s)
     }
 
-    /// The rows of `body` (whole lines, read after those already in `s`) added to `s`.
-    pub(super) fn feed(s: &mut Samples, plan: &Plan, cols: &Columns, body: &[u8]) -> Option<()> {
-        let chunks = read_chunks(plan, cols, body)?;
-        take_chunks(s, cols, chunks)
-    }
-
     fn read_chunks(plan: &Plan, cols: &Columns, body: &[u8]) -> Option<Vec<Chunk>> {
         // Small pieces are read in one chunk; big ones in a few chunks per thread (the load evens out).
         let pieces = if body.len() < (1 << 18) { 1 } else { 4 * rayon::current_num_threads() };
         line_chunks(body, pieces).into_par_iter().map(|r| read_chunk(&body[r], plan, cols)).collect()
     }
 
-    fn take_chunks(s: &mut Samples, cols: &Columns, chunks: Vec<Chunk>) -> Option<()> {
+    pub(super) fn take_chunks(s: &mut Samples, cols: &Columns, chunks: Vec<Chunk>) -> Option<()> {
         let n: usize = chunks.iter().map(|c| c.status.len()).sum();
         s.ticks.reserve(n);
         if cols.pc_idx.is_some() {
@@ -1064,7 +1058,7 @@ mod fast {
 
     /// Read the rows of `b` (whole lines) by `plan`; `None` at the first cell that is not plain or the first
     /// row [`GroupRows::push`] refuses.
-    fn read_chunk(b: &[u8], plan: &Plan, cols: &Columns) -> Option<Chunk> {
+    pub(super) fn read_chunk(b: &[u8], plan: &Plan, cols: &Columns) -> Option<Chunk> {
         let (sep, fields, required) = (plan.sep, &plan.fields[..], plan.required);
         let n = b.len();
         let est_rows = n / (8 * plan.per_row.max(1) + 16) + 1;
@@ -1164,8 +1158,24 @@ mod fast {
     }
 }
 
+/// The rows of one piece of a table's body ([`PieceReader::read`]).
+pub(crate) type BodyChunk = fast::Chunk;
+
+/// Reads one piece of a table's body (whole lines) on any thread, for [`BodyBlocks::take_while_reading`].
+pub(crate) struct PieceReader<'a> {
+    plan: &'a fast::Plan,
+    cols: &'a Columns,
+}
+
+impl PieceReader<'_> {
+    /// The rows of `piece` (whole lines); `None` at the first cell that is not plain or row that is an error.
+    pub(crate) fn read(&self, piece: &[u8]) -> Option<BodyChunk> {
+        fast::read_chunk(piece, self.plan, self.cols)
+    }
+}
+
 /// The body of a table read piece by piece (whole lines each, in file order) with the fast reader, so
-/// the text is never held whole: [`BodyBlocks::feed`] each piece, then [`BodyBlocks::finish`]. `None` from
+/// the text is never held whole: [`BodyBlocks::take_while_reading`] part by part, then [`BodyBlocks::finish`]. `None` from
 /// either: a row that is not plain, or an error; the caller then reads the whole file with
 /// [`parse_body_text`] for the exact message (the recording is the same either way).
 pub(crate) struct BodyBlocks {
@@ -1184,9 +1194,22 @@ impl BodyBlocks {
         Some(BodyBlocks { cols, plan, samples })
     }
 
-    /// Read the rows of `piece` (whole lines, after the previous pieces').
-    pub(crate) fn feed(&mut self, piece: &[u8]) -> Option<()> {
-        fast::feed(&mut self.samples, &self.plan, &self.cols, piece)
+    /// The rows taken so far get `chunks` (pieces read earlier, in file order) while, at the same time on the thread pool, `read(k, reader)` gives pieces `0..n` of the next
+    /// part of the file (`reader` reads one piece's whole lines); their rows are returned in order, for the
+    /// next call. The merge of one part of the file thus overlaps the reading of the next.
+    pub(crate) fn take_while_reading<F>(&mut self, chunks: Vec<BodyChunk>, n: usize, read: F) -> Option<Vec<BodyChunk>>
+    where
+        F: Fn(usize, &PieceReader<'_>) -> Option<BodyChunk> + Sync,
+    {
+        use rayon::prelude::*;
+        let BodyBlocks { cols, plan, samples } = self;
+        let reader = PieceReader { plan, cols };
+        let (taken, read) = rayon::join(
+            || fast::take_chunks(samples, reader.cols, chunks),
+            || (0..n).into_par_iter().map(|k| read(k, &reader)).collect::<Option<Vec<BodyChunk>>>(),
+        );
+        taken?;
+        read
     }
 
     /// Time, rate, gaps and metadata, and the recording's fields, as [`parse_body_text`] ends.

@@ -219,6 +219,10 @@ pub struct PdpParams {
     /// heel's walking direction with the foot's heading change between the two mid-stances
     /// (`estimate::pdp_corrected::HeadingChange`, docs/accuracy.md).
     pub heading_change_correction: bool,
+    /// Drift correction: the trajectory's per-stride linear de-drift (the mean acceleration error that
+    /// leaves a velocity at the next mid-stance) removed from the PDP's horizontal accelerations too
+    /// (`estimate::pdp_corrected::PdpOptions::drift_correction`, docs/accuracy.md).
+    pub drift_correction: bool,
 }
 
 impl Default for PdpParams {
@@ -229,6 +233,7 @@ impl Default for PdpParams {
             lever_arm_correction: false,
             foot_point_m: None,
             heading_change_correction: false,
+            drift_correction: false,
         }
     }
 }
@@ -767,6 +772,8 @@ pub const PARAMS: &[ParamSpec] = &[
         "The foot point [x, y, z] the corrected PDP follows, foot frame F (heel origin, x forward, y left, z up). Absent = [0.19, 0, 0], the metatarsal heads of a 0.265 m foot (the pivot of push-off: it starts the swing at rest)."),
     flag!(pdp.heading_change_correction, "PDP heading-change correction", "",
         "Turn the PDP's direction (that of the followed point's path: foot_point_m with the corrected PDP, else the sensor) into the heel's walking direction: when the foot's heading changes by Δψ from one mid-stance to the next, that point moves sideways by R(ψ₁)·p − R(ψ₀)·p more than the heel (≈ p_x·Δψ/L of direction); subtracted with the stride length L of the trajectory. Causal (known at the next mid-stance midpoint); false = the thesis."),
+    flag!(pdp.drift_correction, "PDP drift correction", "",
+        "Subtract from the PDP's horizontal accelerations (foot-flat frame F) the constant acceleration the trajectory method's linear de-drift removes (eq. 6.6–6.7): the velocity integrated from rest at this mid-stance midpoint to the next, over the stride's duration. A tilt error's gravity leak g·ε or an accelerometer bias adds such a constant to every sample of the stride; the velocity at the next mid-stance, where the foot is still, measures it. Causal (known at the next mid-stance midpoint); false = the thesis."),
     // [trajectory]
     num!(trajectory.gravity_mps2, "m/s²", Range::gt(9.0).lt(10.5), 0.001, "gravity", "§6.3.1",
         "Gravity removed from the specific force in the foot-flat frame."),
@@ -854,8 +861,9 @@ pub const PARAMS: &[ParamSpec] = &[
 /// - `tan2021`: the published SageMotion settings (Tan et al. 2021): Hanning window 0.29 s, peak search
 ///   from 56 % of the stride, step-to-step smoothing α = 0.8.
 /// - `fpalab`: the most accurate combination measured here (docs/accuracy.md): the lever-arm corrected
-///   trajectory and the corrected PDP (acceleration carried to the metatarsal heads, and the heading-change
-///   correction from that point's path to the heel's).
+///   trajectory and the corrected PDP (acceleration carried to the metatarsal heads, the heading-change
+///   correction from that point's path to the heel's, and the trajectory's per-stride de-drift removed
+///   from its accelerations).
 pub const PRESETS: [&str; 3] = ["heijs2023", "tan2021", "fpalab"];
 
 /// The named parameter set `name` (see [`PRESETS`]); `None` for an unknown name. The front ends call
@@ -873,6 +881,7 @@ pub fn preset(name: &str) -> Option<Params> {
             p.trajectory.lever_arm_correction = true;
             p.pdp.lever_arm_correction = true;
             p.pdp.heading_change_correction = true;
+            p.pdp.drift_correction = true;
         }
         _ => return None,
     }
@@ -1151,6 +1160,7 @@ mod tests {
         assert_eq!((t.pdp.hanning_span_s, t.pdp.search_start_fraction, t.step_smoothing_alpha), (0.29, 0.56, 0.8));
         let f = preset("fpalab").unwrap();
         assert!(f.pdp.lever_arm_correction && f.trajectory.lever_arm_correction && f.pdp.heading_change_correction);
+        assert!(f.pdp.drift_correction && !Params::default().pdp.drift_correction);
         for name in PRESETS {
             let p = preset(name).unwrap();
             p.validate().unwrap();

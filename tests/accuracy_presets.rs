@@ -48,8 +48,16 @@ fn cfg(errors: SimErrors) -> SimConfig {
 }
 
 /// The named sets, then two method options measured beside them.
-const SETS: [&str; 6] =
-    ["heijs2023", "tan2021", "fpalab", "heijs2023 + stance-mean", "fpalab + stance-mean", "fpalab + no-heading-change"];
+const SETS: [&str; 8] = [
+    "heijs2023",
+    "tan2021",
+    "fpalab",
+    "heijs2023 + stance-mean",
+    "fpalab + stance-mean",
+    "fpalab + no-heading-change",
+    "fpalab + no-drift",
+    "heijs2023 + drift",
+];
 
 fn params_for(name: &str, cfg: &SimConfig, s: &SessionSim) -> Params {
     let mut parts = name.split(" + ");
@@ -58,6 +66,8 @@ fn params_for(name: &str, cfg: &SimConfig, s: &SessionSim) -> Params {
         match option {
             "stance-mean" => p.heading_reference = fpalab::params::HeadingReference::StanceMean,
             "no-heading-change" => p.pdp.heading_change_correction = false,
+            "drift" => p.pdp.drift_correction = true,
+            "no-drift" => p.pdp.drift_correction = false,
             o => panic!("unknown option {o}"),
         }
     }
@@ -70,7 +80,12 @@ fn params_for(name: &str, cfg: &SimConfig, s: &SessionSim) -> Params {
 /// Straight strides (truth not turning) inside the walkway, clean apart from the turn flag, optical
 /// calibration. Returns per preset the three condition cells, and the turn counts of the default set.
 fn run(cfg: &SimConfig) -> (Vec<[Cell; 3]>, Turns) {
-    let mut cells: Vec<[Cell; 3]> = SETS.iter().map(|_| Default::default()).collect();
+    run_sets(cfg, &SETS)
+}
+
+/// [`run`] for the sets `sets` (names as in [`SETS`]).
+fn run_sets(cfg: &SimConfig, sets: &[&str]) -> (Vec<[Cell; 3]>, Turns) {
+    let mut cells: Vec<[Cell; 3]> = sets.iter().map(|_| Default::default()).collect();
     let mut turns = Turns::default();
     let lab = simulate::protocol::lab_settings();
     let inside = |y: f64| y >= lab.walkway_min_m && y <= lab.walkway_max_m;
@@ -80,7 +95,7 @@ fn run(cfg: &SimConfig) -> (Vec<[Cell; 3]>, Turns) {
         for (ci, trial) in ["NW", "TI", "TO"].into_iter().enumerate() {
             let sig = signals(&s, trial);
             let t = s.trials.iter().find(|t| t.plan.name == trial).unwrap();
-            for (pi, name) in SETS.iter().enumerate() {
+            for (pi, name) in sets.iter().enumerate() {
                 let p = params_for(name, cfg, &s);
                 let e = estimate::run(&sig, &oc, s.participant.side, &p).unwrap();
                 for st in &t.plan.strides {
@@ -139,18 +154,19 @@ fn errors_off_presets_against_truth() {
     print("errors off, optical calibration, straight walkway strides", &cells);
     check_turns("errors off, thesis protocol", &turns);
     let f = &cells[2];
-    // Measured 2026-12-19 (docs/accuracy.md §3), natural / toe-in / toe-out: fpalab PDP mean +0.04 / −0.15 /
-    // +0.13°, MAE 0.12 / 0.21 / 0.28°; trajectory MAE 0.00°. Bounds: those + 0.1° (the rule), all
+    // Measured 2026-12-20 (docs/accuracy.md §3), natural / toe-in / toe-out: fpalab PDP mean +0.05 / −0.14 /
+    // +0.14°, MAE 0.13 / 0.20 / 0.28°; trajectory MAE 0.00°. Bounds: those + 0.1° (the rule), all
     // inside the targets (|mean| ≤ 0.5°, PDP MAE ≤ 1.0°, trajectory MAE ≤ 0.2°).
-    let pdp_mean_bound: [f64; 3] = [0.14, 0.25, 0.23];
-    let pdp_mae_bound: [f64; 3] = [0.22, 0.31, 0.38];
+    let pdp_mean_bound: [f64; 3] = [0.15, 0.24, 0.24];
+    let pdp_mae_bound: [f64; 3] = [0.23, 0.30, 0.38];
     for (ci, (c, cond)) in f.iter().zip(["natural", "toe-in", "toe-out"]).enumerate() {
         assert!(c.pdp.len() >= 30 && c.traj.len() >= 30, "{cond}: too few strides");
         assert!(mean(&c.pdp).abs() <= pdp_mean_bound[ci].min(0.5), "{cond}: corrected PDP mean {}", mean(&c.pdp));
         assert!(mae(&c.pdp) <= pdp_mae_bound[ci].min(1.0), "{cond}: corrected PDP MAE {}", mae(&c.pdp));
         assert!(mae(&c.traj) <= 0.1, "{cond}: trajectory MAE {}", mae(&c.traj));
-        // The heading-change correction is adopted only while it is no worse than without it (+0.1°).
+        // The heading-change and drift corrections are adopted only while no worse than without (+0.1°).
         assert!(mae(&c.pdp) <= mae(&cells[5][ci].pdp) + 0.1, "{cond}: heading-change correction worse");
+        assert!(mae(&c.pdp) <= mae(&cells[6][ci].pdp) + 0.1, "{cond}: drift correction worse");
     }
     check_readme(&cells, 0..3);
     // The thesis PDP overshoots toe-out walking by ≈ 4° here; if it did not, the comparison is void.
@@ -165,15 +181,16 @@ fn realistic_errors_presets_against_truth() {
     print("realistic errors, optical calibration, straight walkway strides", &cells);
     check_turns("realistic errors, thesis protocol", &turns);
     check_readme(&cells, 3..6);
-    // Measured 2026-12-19 (docs/accuracy.md §3), natural / toe-in / toe-out MAE: fpalab PDP 1.24 / 1.15 /
+    // Measured 2026-12-20 (docs/accuracy.md §3), natural / toe-in / toe-out MAE: fpalab PDP 1.24 / 1.23 /
     // 1.24°, trajectory 1.22 / 1.12 / 1.30°. Bounds: those + 0.1°.
-    let pdp_bound = [1.34, 1.25, 1.34];
+    let pdp_bound = [1.34, 1.33, 1.34];
     let traj_bound = [1.32, 1.22, 1.40];
     for (ci, (h, f)) in cells[0].iter().zip(&cells[2]).enumerate() {
         assert!(f.pdp.len() >= 20, "condition {ci}: too few strides");
         assert!(mae(&f.pdp) <= pdp_bound[ci], "condition {ci}: corrected PDP MAE {}", mae(&f.pdp));
         assert!(mae(&f.traj) <= traj_bound[ci], "condition {ci}: trajectory MAE {}", mae(&f.traj));
         assert!(mae(&f.pdp) <= mae(&cells[5][ci].pdp) + 0.1, "condition {ci}: heading-change correction worse");
+        assert!(mae(&f.pdp) <= mae(&cells[6][ci].pdp) + 0.1, "condition {ci}: drift correction worse");
         assert!(
             mae(&f.pdp) <= mae(&f.traj) + 0.5,
             "condition {ci}: PDP {} vs trajectory {}",
@@ -189,6 +206,29 @@ fn realistic_errors_presets_against_truth() {
             mae(&f.traj),
             mae(&h.traj)
         );
+    }
+}
+
+/// The PDP drift correction (`pdp.drift_correction`) against each simulated error source alone, at its
+/// realistic magnitude (docs/accuracy.md §7): PDP MAE per condition of `fpalab` without and with it.
+/// `cargo test --test accuracy_presets -- --ignored --nocapture drift_correction_by_error_source`.
+#[test]
+#[ignore = "prints the per-error-source table of docs/accuracy.md"]
+fn drift_correction_by_error_source() {
+    let sets = ["fpalab + no-drift", "fpalab"];
+    println!("| error source | fpalab PDP MAE (SD) natural / toe-in / toe-out | + drift correction |");
+    println!("|---|---|---|");
+    let mut all: Vec<(&str, SimErrors)> =
+        simulate::errors::SOURCES.iter().map(|s| (*s, SimErrors::only(s).unwrap())).collect();
+    all.push(("all (realistic)", SimErrors::realistic()));
+    all.push(("all but marker placement", SimErrors { marker_placement_mm: 0.0, ..SimErrors::realistic() }));
+    let sd = |v: &[f64]| (v.iter().map(|x| (x - mean(v)).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64).sqrt();
+    for (name, e) in all {
+        let (cells, _) = run_sets(&cfg(e), &sets);
+        let f = |c: &[Cell; 3]| {
+            c.iter().map(|c| format!("{:.2} (SD {:.2})", mae(&c.pdp), sd(&c.pdp))).collect::<Vec<_>>().join(" / ")
+        };
+        println!("| {name} | {} | {} |", f(&cells[0]), f(&cells[1]));
     }
 }
 
@@ -253,6 +293,7 @@ fn pdp_post_pass_without_correction_is_the_thesis_pdp() {
         gravity_mps2: p.trajectory.gravity_mps2,
         heading_change: None,
         max_pdp_traj_diff_deg: p.plausibility.max_pdp_traj_diff_deg,
+        drift_correction: false,
     };
     estimate::pdp_corrected::apply(
         &sig,
@@ -285,6 +326,50 @@ fn pdp_post_pass_without_correction_is_the_thesis_pdp() {
     let dmax = d.iter().fold(0.0f64, |a, &b| a.max(b));
     eprintln!("stance-mean vs midpoint heading: max {dmax:.4}°, mean {:.4}°", d.iter().sum::<f64>() / d.len() as f64);
     assert!(dmax > 0.0 && dmax < 2.0, "stance-mean heading change {dmax}°");
+}
+
+/// The PDP drift correction removes what it is for: a constant tilt error of the orientation output (2°
+/// about north, every sample; the simulated walkway runs roughly north–south, so it is a roll of the foot) leaks `g·ε` into the horizontal free acceleration and turns the corrected PDP's
+/// direction; with `pdp.drift_correction` the leak is the stride's de-drift acceleration and comes out.
+/// What stays is the tilt's rotation of the true acceleration (its vertical part leaks sideways by
+/// `a_z·sin ε`), which no per-stride constant can remove. Errors off otherwise, one participant, natural,
+/// toe-in and toe-out walking, the straight walking strides.
+#[test]
+fn drift_correction_removes_a_constant_tilt_error() {
+    let c = SimConfig { participants: 1, protocol: Protocol::Short, ..cfg(SimErrors::none()) };
+    let s = simulate::simulate_participant(&c, 0);
+    let tilt = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::y_axis(), 2f64.to_radians());
+    let mut shift = [Vec::new(), Vec::new()];
+    for trial in ["NW", "TI", "TO"] {
+        let sig = signals(&s, trial);
+        let mut tilted = sig.clone();
+        for q in &mut tilted.quat_ls {
+            *q = tilt * *q;
+        }
+        for (k, drift) in [false, true].into_iter().enumerate() {
+            let mut p = params::preset("fpalab").unwrap();
+            p.calibration = fpalab::params::CalibrationMode::Optical;
+            p.pdp.drift_correction = drift;
+            let e0 = estimate::run(&sig, &optical(&s), s.participant.side, &p).unwrap();
+            let e1 = estimate::run(&tilted, &optical(&s), s.participant.side, &p).unwrap();
+            assert_eq!(e0.strides.len(), e1.strides.len(), "the stances do not depend on the orientation");
+            for (a, b) in e0.strides.iter().zip(&e1.strides) {
+                // Walking strides only: a standing foot has no deceleration to take a direction from.
+                let walking = a.stride_length_m > 0.5 && !a.flags.contains(&estimate::StrideFlag::Turning);
+                if let (Some(x), Some(y), true) = (a.fpa_pdp_deg, b.fpa_pdp_deg, walking) {
+                    shift[k].push((y - x).abs());
+                }
+            }
+        }
+    }
+    let (without, with) = (mean(&shift[0]), mean(&shift[1]));
+    eprintln!(
+        "2° tilt: PDP moves by {without:.3}° without the drift correction, {with:.3}° with it (n {})",
+        shift[1].len()
+    );
+    assert!(shift[1].len() >= 15);
+    assert!(without > 0.3, "the tilt should move the uncorrected PDP: {without:.3}°");
+    assert!(with < 0.5 * without, "drift correction: {with:.3}° vs {without:.3}° without");
 }
 
 /// The IMU-only turn detector against the simulator's `turning` truth (a stride that is part of a turn
@@ -355,20 +440,24 @@ fn turn_detector_against_mocap_exclusion() {
 
 /// The named sets on the bundled sample cohort (`fpalab validate sample_sessions`, optical calibration,
 /// straight strides against the optical FPA; MAE per condition as `validate`'s summary computes it: the
-/// mean over trials of each trial's MAE). Measured 2026-12-19 (docs/accuracy.md §3), fpalab PDP natural /
-/// toe-in / toe-out / walking: 0.57 / 0.47 / 0.31 / 0.45°; bounds those + 0.1°, and `fpalab` no worse than
-/// `heijs2023` in any row, either method (+0.01° for the trajectory's ties).
+/// mean over trials of each trial's MAE). Measured 2026-12-20 (docs/accuracy.md §3), fpalab PDP natural /
+/// toe-in / toe-out / walking: 0.64 / 0.49 / 0.29 / 0.47°; bounds those + 0.1°, `fpalab` no worse than
+/// `heijs2023` in any row, either method (+0.01° for the trajectory's ties), and its PDP no worse than
+/// without the drift correction by more than 0.1°.
 #[test]
 fn presets_on_sample_cohort() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions");
     let cohort = fpalab::io::manifest::load_cohort(&dir).unwrap();
-    let names = ["heijs2023", "fpalab + no-heading-change", "fpalab"];
+    let names = ["heijs2023", "fpalab + no-heading-change", "fpalab", "fpalab + no-drift", "heijs2023 + drift"];
     let mut rows = Vec::new();
     for name in names {
         let mut parts = name.split(" + ");
         let mut p = params::preset(parts.next().unwrap()).unwrap();
-        if parts.next().is_some() {
-            p.pdp.heading_change_correction = false;
+        match parts.next() {
+            Some("no-heading-change") => p.pdp.heading_change_correction = false,
+            Some("drift") => p.pdp.drift_correction = true,
+            Some("no-drift") => p.pdp.drift_correction = false,
+            _ => {}
         }
         let v = fpalab::validate::validate_cohort(&cohort, &[fpalab::params::CalibrationMode::Optical], &p, &|| {})
             .unwrap();
@@ -380,7 +469,7 @@ fn presets_on_sample_cohort() {
         }
         rows.push(v.summary);
     }
-    let bound = [("natural", 0.67), ("toe-in", 0.57), ("toe-out", 0.41), ("walking", 0.55)];
+    let bound = [("natural", 0.74), ("toe-in", 0.59), ("toe-out", 0.39), ("walking", 0.57)];
     let mut checked = 0;
     for f in &rows[2] {
         let h = rows[0].iter().find(|h| h.method == f.method && h.condition == f.condition).unwrap();
@@ -394,6 +483,15 @@ fn presets_on_sample_cohort() {
             h.mae_deg
         );
         if f.method == "pdp" {
+            // The drift correction is adopted only while no worse than without it (+0.1°).
+            let nd = rows[3].iter().find(|h| h.method == f.method && h.condition == f.condition).unwrap();
+            assert!(
+                f.mae_deg <= nd.mae_deg + 0.1,
+                "pdp {}: drift correction {} vs {}",
+                f.condition,
+                f.mae_deg,
+                nd.mae_deg
+            );
             if let Some((_, b)) = bound.iter().find(|(c, _)| *c == f.condition) {
                 assert!(f.mae_deg <= *b, "pdp {}: MAE {} above {b}", f.condition, f.mae_deg);
                 checked += 1;

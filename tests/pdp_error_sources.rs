@@ -76,6 +76,7 @@ fn measure(cfg: &SimConfig, variants: &[Variant]) -> Vec<Rows> {
                     gravity_mps2: params.trajectory.gravity_mps2,
                     heading_change: None,
                     max_pdp_traj_diff_deg: params.plausibility.max_pdp_traj_diff_deg,
+                    drift_correction: false,
                 };
                 pc::apply(&sig, &e.stance.clone(), &mut e.strides, &mut e.traces, sgn, &opts);
                 for st in t.plan.strides.iter().filter(|st| !st.turning) {

@@ -31,17 +31,19 @@ fn walk(foot: Preset) -> Walk {
 }
 
 /// (trajectory MAE, PDP MAE, straight strides) of `preset` on one foot at `hz` (0 = the native 204.8 Hz,
-/// else resampled), sensor position `pos` (None = the default), heading-change correction off with
-/// `no_hc`.
-fn run(foot: Preset, preset: &str, hz: f64, pos: Option<[f64; 3]>, no_hc: bool) -> (f64, f64, usize) {
+/// else resampled), sensor position `pos` (None = the default), one PDP correction switched off: `off` =
+/// `"heading-change"` or `"drift"` (`""` = none).
+fn run(foot: Preset, preset: &str, hz: f64, pos: Option<[f64; 3]>, off: &str) -> (f64, f64, usize) {
     let side = foot.side().unwrap();
     let Walk { path, rec, ms, .. } = walk(foot);
     let mut p = params::preset(preset).unwrap();
     p.calibration = CalibrationMode::Fixture;
     p.orientation.resample_hz = hz;
     p.trajectory.sensor_position_in_foot_m = pos;
-    if no_hc {
-        p.pdp.heading_change_correction = false;
+    match off {
+        "heading-change" => p.pdp.heading_change_correction = false,
+        "drift" => p.pdp.drift_correction = false,
+        _ => {}
     }
     let a = analysis::analyze_raw(&path, rec, side, &p).unwrap();
     let has_warning = a.warnings.iter().any(|w| w.contains("default"));
@@ -51,7 +53,7 @@ fn run(foot: Preset, preset: &str, hz: f64, pos: Option<[f64; 3]>, no_hc: bool) 
     let pdp = figures(&pair(&a.estimate, &ms, true));
     eprintln!(
         "{foot:?} {hz} Hz {preset}{} position {pos:?}: trajectory SD {:.2} MAE {:.2} | PDP SD {:.2} MAE {:.2} (n {})",
-        if no_hc { " without heading-change" } else { "" },
+        if off.is_empty() { String::new() } else { format!(" without {off}") },
         traj.sd_deg,
         traj.mae_deg,
         pdp.sd_deg,
@@ -61,34 +63,35 @@ fn run(foot: Preset, preset: &str, hz: f64, pos: Option<[f64; 3]>, no_hc: bool) 
     (traj.mae_deg, pdp.mae_deg, traj.n)
 }
 
-/// Measured (2026-12-19, fixture calibration, strapdown, default sensor position), MAE in °:
+/// Measured (2026-12-20, fixture calibration, strapdown, default sensor position), MAE in °:
 ///
-/// | foot | rate | heijs2023 traj / PDP | tan2021 traj / PDP | fpalab traj / PDP | fpalab without heading-change PDP |
-/// |---|---|---|---|---|---|
-/// | left | 204.8 Hz | 1.03 / 1.27 | 0.97 / 1.08 | 1.02 / 1.08 | 1.10 |
-/// | left | 60 Hz | 1.07 / 1.36 | 1.03 / 1.11 | 1.07 / 1.16 | 1.16 |
-/// | right | 204.8 Hz | 0.86 / 1.66 | 0.87 / 1.60 | 0.81 / 1.44 | 1.52 |
-/// | right | 60 Hz | 0.84 / 1.60 | 0.89 / 1.48 | 0.82 / 1.51 | 1.59 |
+/// | foot | rate | heijs2023 traj / PDP | tan2021 traj / PDP | fpalab traj / PDP | fpalab PDP without heading-change | without drift |
+/// |---|---|---|---|---|---|---|
+/// | left | 204.8 Hz | 1.03 / 1.27 | 0.97 / 1.08 | 1.02 / 0.85 | 0.87 | 1.08 |
+/// | left | 60 Hz | 1.07 / 1.36 | 1.03 / 1.11 | 1.07 / 0.91 | 0.93 | 1.16 |
+/// | right | 204.8 Hz | 0.86 / 1.66 | 0.87 / 1.60 | 0.81 / 1.07 | 1.14 | 1.44 |
+/// | right | 60 Hz | 0.84 / 1.60 | 0.89 / 1.48 | 0.82 / 1.11 | 1.19 | 1.51 |
 ///
-/// The target (corrected PDP ≤ trajectory + 0.3°) holds on the left foot and is NOT met on the
-/// right (1.44° vs 0.81°; docs/accuracy.md §6 has the per-stride measurements). Bounds: the fpalab
-/// values + 0.1°; the corrected PDP no worse than the thesis PDP; the heading-change correction no worse
-/// than without it by more than 0.1° (the rule it was adopted by).
+/// The target (corrected PDP ≤ trajectory + 0.3°) holds on both feet since the drift correction
+/// (`pdp.drift_correction`, docs/accuracy.md §7): right 1.067° vs 1.113°, 60 Hz 1.115° vs 1.124°. Bounds:
+/// the fpalab values + 0.1°; the target itself at 204.8 Hz (at 60 Hz + 0.1°); the corrected PDP no worse
+/// than the thesis PDP; each PDP correction no worse than without it by more than 0.1° (the rule it was
+/// adopted by).
 #[test]
 fn presets_on_gaitmap() {
     // The sensor on the lateral side of the shoe (foot frame: y left, so +y on the left foot), at a
     // guessed position; the default is an instep DOT.
     let bounds = [
-        (Preset::GaitmapLeft, 0.0, [0.10, 0.045, 0.04], 1.12, 1.18),
-        (Preset::GaitmapLeft, 60.0, [0.10, 0.045, 0.04], 1.17, 1.26),
-        (Preset::GaitmapRight, 0.0, [0.10, -0.045, 0.04], 0.91, 1.54),
-        (Preset::GaitmapRight, 60.0, [0.10, -0.045, 0.04], 0.92, 1.61),
+        (Preset::GaitmapLeft, 0.0, [0.10, 0.045, 0.04], 1.12, 0.95),
+        (Preset::GaitmapLeft, 60.0, [0.10, 0.045, 0.04], 1.17, 1.01),
+        (Preset::GaitmapRight, 0.0, [0.10, -0.045, 0.04], 0.91, 1.17),
+        (Preset::GaitmapRight, 60.0, [0.10, -0.045, 0.04], 0.92, 1.22),
     ];
     let readme = std::fs::read_to_string(data("../../README.md")).unwrap();
     for (foot, hz, lateral, traj_bound, pdp_bound) in bounds {
         let mut measured = Vec::new();
         for set in ["heijs2023", "tan2021", "fpalab"] {
-            let (t, p, n) = run(foot, set, hz, None, false);
+            let (t, p, n) = run(foot, set, hz, None, "");
             measured.push((set, t, p, n));
         }
         let (_, _, thesis_pdp, _) = measured[0];
@@ -107,16 +110,19 @@ fn presets_on_gaitmap() {
                 }
             }
         }
-        let (_, p_no_hc, _) = run(foot, "fpalab", hz, None, true);
+        let (_, p_no_hc, _) = run(foot, "fpalab", hz, None, "heading-change");
+        let (_, p_no_drift, _) = run(foot, "fpalab", hz, None, "drift");
         assert!(n >= 20);
         assert!(t <= traj_bound && p <= pdp_bound, "{foot:?} {hz} Hz: fpalab trajectory {t:.2}°, PDP {p:.2}°");
         assert!(p <= thesis_pdp, "{foot:?} {hz} Hz: corrected PDP {p:.2}° vs thesis {thesis_pdp:.2}°");
         assert!(p <= p_no_hc + 0.1, "{foot:?} {hz} Hz: heading-change correction {p:.2}° vs without {p_no_hc:.2}°");
-        if foot == Preset::GaitmapLeft {
-            assert!(p <= t + 0.3, "{foot:?} {hz} Hz: corrected PDP MAE {p:.2}° vs trajectory {t:.2}°");
-        }
+        assert!(p <= p_no_drift + 0.1, "{foot:?} {hz} Hz: drift correction {p:.2}° vs without {p_no_drift:.2}°");
+        // The target, on the recording as it is (204.8 Hz); at 60 Hz within the +0.1° tolerance.
+        let slack = if hz == 0.0 { 0.0 } else { 0.1 };
+        eprintln!("{foot:?} {hz} Hz target: fpalab PDP {p:.3}° vs trajectory + 0.3° = {:.3}°", t + 0.3);
+        assert!(p <= t + 0.3 + slack, "{foot:?} {hz} Hz: corrected PDP MAE {p:.3}° vs trajectory {t:.3}°");
         if hz == 0.0 {
-            let (t2, p2, _) = run(foot, "fpalab", hz, Some(lateral), false);
+            let (t2, p2, _) = run(foot, "fpalab", hz, Some(lateral), "");
             eprintln!("{foot:?} fpalab, lateral position guess: trajectory {t2:.2}°, PDP {p2:.2}°");
         }
     }
@@ -136,6 +142,8 @@ fn pdp_scatter_per_stride() {
         let mut p = params::preset("fpalab").unwrap();
         p.calibration = CalibrationMode::Fixture;
         p.orientation.resample_hz = hz;
+        // §6 was measured before the drift correction (§7): without it.
+        p.pdp.drift_correction = false;
         // The scatter as it was before the heading-change correction; the `geometric` column is that
         // correction (`pdp.heading_change_correction`) applied by hand.
         p.pdp.heading_change_correction = false;
@@ -306,7 +314,7 @@ fn pdp_sensitivity_on_gaitmap() {
     use fpalab::params::{OrientationSource, Params};
     type Tweak = Box<dyn Fn(&mut Params, f64)>;
     let tweaks: Vec<(&str, Tweak)> = vec![
-        ("fpalab", Box::new(|_, _| {})),
+        ("fpalab without drift", Box::new(|_, _| {})),
         ("fpalab without heading-change", Box::new(|p, _| p.pdp.heading_change_correction = false)),
         (
             "thesis PDP (no transport, no heading-change)",
@@ -323,8 +331,31 @@ fn pdp_sensitivity_on_gaitmap() {
         ("Hanning 0.7 s", Box::new(|p, _| p.pdp.hanning_span_s = 0.7)),
         ("search from 56 %", Box::new(|p, _| p.pdp.search_start_fraction = 0.56)),
         ("VQF orientation", Box::new(|p, _| p.orientation.source = OrientationSource::Vqf)),
+        (
+            "VQF orientation + drift correction",
+            Box::new(|p, _| {
+                p.orientation.source = OrientationSource::Vqf;
+                p.pdp.drift_correction = true;
+            }),
+        ),
         ("sensor lateral", Box::new(|p, y| p.trajectory.sensor_position_in_foot_m = Some([0.10, y * 0.045, 0.04]))),
         ("heading stance-mean", Box::new(|p, _| p.heading_reference = fpalab::params::HeadingReference::StanceMean)),
+        ("drift correction (= fpalab)", Box::new(|p, _| p.pdp.drift_correction = true)),
+        (
+            "thesis PDP + drift correction",
+            Box::new(|p, _| {
+                p.pdp.lever_arm_correction = false;
+                p.pdp.heading_change_correction = false;
+                p.pdp.drift_correction = true;
+            }),
+        ),
+        (
+            "drift correction without heading-change",
+            Box::new(|p, _| {
+                p.pdp.heading_change_correction = false;
+                p.pdp.drift_correction = true;
+            }),
+        ),
     ];
     for (name, t) in &tweaks {
         for hz in [0.0, 60.0] {
@@ -335,6 +366,8 @@ fn pdp_sensitivity_on_gaitmap() {
                 let mut p = params::preset("fpalab").unwrap();
                 p.calibration = CalibrationMode::Fixture;
                 p.orientation.resample_hz = hz;
+                // The base of the table is `fpalab` as §6 measured it, before the drift correction (§7).
+                p.pdp.drift_correction = false;
                 t(&mut p, if foot == Preset::GaitmapLeft { 1.0 } else { -1.0 });
                 let a = analysis::analyze_raw(&path, rec, side, &p).unwrap();
                 let tr = figures(&pair(&a.estimate, &ms, false));
@@ -390,6 +423,7 @@ fn pdp_backward_orientation_on_gaitmap() {
                 p.calibration = CalibrationMode::Fixture;
                 p.orientation.resample_hz = hz;
                 p.orientation.source = src;
+                p.pdp.drift_correction = false; // §6, before the drift correction
                 let a = analysis::analyze_raw(&path, rec.clone(), side, &p).unwrap();
                 let tr = figures(&pair(&a.estimate, &ms, false));
                 let pd = figures(&pair(&a.estimate, &ms, true));
@@ -431,6 +465,7 @@ fn pdp_tilt_against_markers() {
             let mut p = params::preset("fpalab").unwrap();
             p.calibration = CalibrationMode::Fixture;
             p.orientation.source = src;
+            p.pdp.drift_correction = false; // §6, before the drift correction
             let a = analysis::analyze_raw(&path, rec.clone(), side, &p).unwrap();
             let e = &a.estimate;
             let r_sf = e.sensor_to_foot.r_fs.inverse();
@@ -468,6 +503,85 @@ fn pdp_tilt_against_markers() {
             println!(
                 "{foot:?} {src:?}: n {n}, PDP err SD {:.2}, roll err SD {:.2}°, pitch err SD {:.2}°, corr(err, roll) {:+.2}, corr(err, pitch) {:+.2}, SD of err − g·roll/|a| {:.2} / + {:.2}",
                 sd(&ep), sd(&roll), sd(&pitch), corr(&ep, &roll), corr(&ep, &pitch), sd(&resid), sd(&resid2)
+            );
+        }
+    }
+}
+
+/// What the PDP drift correction (`pdp.drift_correction`, docs/accuracy.md §7) does on gaitmap, stride by
+/// stride (straight strides, one offset per foot): the de-drift acceleration's size, how far it turns the
+/// PDP, and how the turn relates to the PDP's error before it.
+/// `cargo test --test realdata_presets -- --ignored --nocapture pdp_drift_correction_on_gaitmap`.
+#[test]
+#[ignore = "prints the gaitmap drift-correction diagnostics of docs/accuracy.md"]
+fn pdp_drift_correction_on_gaitmap() {
+    let corr = |a: &[f64], b: &[f64]| {
+        let (ma, mb) = (a.iter().sum::<f64>() / a.len() as f64, b.iter().sum::<f64>() / b.len() as f64);
+        let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+        let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+        let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+        cov / (va * vb).sqrt()
+    };
+    let sd = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    };
+    for foot in [Preset::GaitmapLeft, Preset::GaitmapRight] {
+        for hz in [0.0, 60.0] {
+            let side = foot.side().unwrap();
+            let mut errs = Vec::new();
+            let mut est = Vec::new();
+            for drift in [false, true] {
+                let Walk { path, rec, ms, .. } = walk(foot);
+                let mut p = params::preset("fpalab").unwrap();
+                p.calibration = CalibrationMode::Fixture;
+                p.orientation.resample_hz = hz;
+                p.pdp.drift_correction = drift;
+                let a = analysis::analyze_raw(&path, rec, side, &p).unwrap();
+                let (pd, tr) = (pair(&a.estimate, &ms, true), pair(&a.estimate, &ms, false));
+                let off = |v: &[Pair]| {
+                    let e: Vec<(f64, f64)> =
+                        v.iter().filter(|p| !p.turn).map(|p| (p.t_start_s, p.imu_deg - p.marker_deg)).collect();
+                    let m = e.iter().map(|x| x.1).sum::<f64>() / e.len() as f64;
+                    e.into_iter().map(|(t, x)| (t, x - m)).collect::<Vec<_>>()
+                };
+                errs.push((off(&pd), off(&tr)));
+                est.push(a.estimate);
+            }
+            // The de-drift acceleration of every straight stride (sensor's, horizontal, m/s²) against its peak
+            // deceleration, and the sideways part in degrees of the PDP direction.
+            let e = &est[0];
+            let (mut cmag, mut cdeg) = (Vec::new(), Vec::new());
+            for (k, s) in e.strides.iter().enumerate() {
+                let (Some(tr), Some(acc)) = (e.traces.stride(k), s.pdp_acc_f_mps2) else { continue };
+                if !errs[0].0.iter().any(|(t, _)| (t - s.t_start_s).abs() < 1e-9) {
+                    continue;
+                }
+                let v = *tr.vel_raw_f_mps.last().unwrap() - tr.vel_raw_f_mps[0];
+                let c = v / s.duration_s();
+                cmag.push((c.x * c.x + c.y * c.y).sqrt());
+                cdeg.push((c.y / acc.x.abs()).atan().to_degrees());
+            }
+            let e0: Vec<f64> = errs[0].0.iter().map(|x| x.1).collect();
+            let e1: Vec<f64> = errs[1].0.iter().map(|x| x.1).collect();
+            let et: Vec<f64> = errs[0].1.iter().map(|x| x.1).collect();
+            let d: Vec<f64> = e1.iter().zip(&e0).map(|(a, b)| a - b).collect();
+            let mae = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>() / v.len() as f64;
+            println!(
+                "| {foot:?} {} | {} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} | {:.3} (SD {:.3}) | {:.2} | {:.2} | {:.2} | {:.2} |",
+                if hz > 0.0 { "60 Hz" } else { "204.8 Hz" },
+                e0.len(),
+                mae(&e0),
+                sd(&e0),
+                mae(&e1),
+                sd(&e1),
+                sd(&d),
+                cmag.iter().sum::<f64>() / cmag.len() as f64,
+                sd(&cmag),
+                sd(&cdeg),
+                corr(&d, &e0),
+                if et.len() == e0.len() { corr(&e0, &et) } else { f64::NAN },
+                if et.len() == e1.len() { corr(&e1, &et) } else { f64::NAN },
             );
         }
     }

@@ -58,6 +58,37 @@ pub struct PdpOptions {
     /// `plausibility.max_pdp_traj_diff_deg`: the `pdp-traj-disagree` flag is re-decided with the PDP
     /// this pass gives, degrees.
     pub max_pdp_traj_diff_deg: f64,
+    /// `pdp.drift_correction`: subtract the stride's de-drift acceleration ([`drift_acceleration_f`])
+    /// from the horizontal free accelerations before the smoothing and the peak search.
+    pub drift_correction: bool,
+}
+
+/// The constant acceleration the trajectory method's linear de-drift (thesis eq. 6.6–6.7) removes from
+/// a stride, foot-flat frame F, m/s²: the velocity integrated from rest over the stride's free
+/// accelerations `free_f` (sample `a..=b`; the trajectory's rule: a plain sum for strapdown increments,
+/// the trapezoidal rule otherwise) divided by the stride's duration `(b − a)·dt_s`.
+///
+/// **Why.** The foot is still at both mid-stance midpoints, so a velocity left at the second is the
+/// integral of an acceleration error. Subtracting `v_end / T` from every sample is what the trajectory
+/// method does (its velocity correction `v_end·i/(m − 1)` is that constant integrated); a tilt error ε
+/// adds `g·ε` to the horizontal free acceleration and an accelerometer bias adds itself, both nearly
+/// constant over one stride, and both turn the PDP's direction `atan(a_y / a_x)` by the ratio of their
+/// cross component to the peak deceleration (1° of tilt: ≈ 0.17 m/s² against a 13–18 m/s² peak, 0.6°).
+/// With the corrected PDP, `free_f` is the foot point's, which is at rest at both midpoints too (its
+/// integral differs from the sensor's by the lever's rotational velocity there, `ω × r ≈ 0`).
+///
+/// **Causal.** It needs the samples up to the next mid-stance midpoint, as the trajectory FPA and the
+/// heading-change correction do.
+pub fn drift_acceleration_f(free_f: &[Vector3<f64>], increments: bool, dt_s: f64) -> Vector3<f64> {
+    let m = free_f.len();
+    if m < 2 || dt_s <= 0.0 {
+        return Vector3::zeros();
+    }
+    let mut v = Vector3::zeros();
+    for i in 1..m {
+        v += if increments { free_f[i] * dt_s } else { (free_f[i - 1] + free_f[i]) * (0.5 * dt_s) };
+    }
+    v / ((m - 1) as f64 * dt_s)
 }
 
 /// What the heading-change correction needs: the foot's x axis in S (for the foot heading at the two
@@ -200,6 +231,13 @@ pub fn pdp_of_stride<S: SampleSource + ?Sized>(
         af.z -= opts.gravity_mps2;
         scratch.free.push(af);
     }
+    if opts.drift_correction {
+        let mut c = drift_acceleration_f(&scratch.free, sig.acc_from_increments(), 1.0 / sig.rate_hz());
+        c.z = 0.0;
+        for af in &mut scratch.free {
+            *af -= c;
+        }
+    }
     scratch.smooth.clear();
     hann_smooth_vectors(&scratch.free, opts.hanning_len, &mut scratch.hann, &mut scratch.smooth);
     if swing_hi <= swing_lo + 1 {
@@ -306,4 +344,30 @@ fn bounding_stances(det: &StanceDetection, a: usize, b: usize) -> (usize, usize)
         (k > 0 && det.stances[k - 1].contains(i)).then(|| det.stances[k - 1])
     };
     (containing(a).map_or(a, |s| s.end), containing(b).map_or(b, |s| s.start))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stride that starts and ends at rest (true acceleration: one full period of a sine along x and y,
+    /// whose integral is 0) with a constant error c added to every sample: the de-drift acceleration is c,
+    /// with either integration rule.
+    #[test]
+    fn drift_acceleration_is_the_constant_error() {
+        let (m, dt) = (121, 1.0 / 60.0);
+        let c = Vector3::new(0.12, -0.17, 0.05);
+        let free: Vec<Vector3<f64>> = (0..m)
+            .map(|i| {
+                let ph = std::f64::consts::TAU * i as f64 / (m - 1) as f64;
+                Vector3::new(-8.0 * ph.sin(), 2.0 * ph.sin(), 3.0 * (2.0 * ph).sin()) + c
+            })
+            .collect();
+        let d = drift_acceleration_f(&free, false, dt);
+        assert!((d - c).norm() < 1e-9, "trapezoid: {d} vs {c}");
+        // The plain sum of samples 1..m leaves out sample 0, where the sine is 0: the same.
+        let d = drift_acceleration_f(&free, true, dt);
+        assert!((d - c).norm() < 1e-9, "increments: {d} vs {c}");
+        assert_eq!(drift_acceleration_f(&free[..1], false, dt), Vector3::zeros());
+    }
 }

@@ -169,7 +169,10 @@ impl StrideSetup {
     pub fn pdp_options(&self, params: &crate::params::Params) -> Option<super::pdp_corrected::PdpOptions> {
         let pp = &params.pdp;
         if !(params.method.pdp()
-            && (pp.lever_arm_correction || pp.search_start_fraction > 0.0 || pp.heading_change_correction))
+            && (pp.lever_arm_correction
+                || pp.search_start_fraction > 0.0
+                || pp.heading_change_correction
+                || pp.drift_correction))
         {
             return None;
         }
@@ -192,6 +195,7 @@ impl StrideSetup {
                 .heading_change_correction
                 .then_some(super::pdp_corrected::HeadingChange { foot_x_in_s: self.foot_x_in_s, point_f_m: point }),
             max_pdp_traj_diff_deg: params.plausibility.max_pdp_traj_diff_deg,
+            drift_correction: pp.drift_correction,
         })
     }
 }

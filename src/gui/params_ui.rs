@@ -326,6 +326,7 @@ fn flag_text(key: &str) -> &'static str {
         "stance.recover_missed" => "split long strides",
         "pdp.lever_arm_correction" => "at the metatarsal heads",
         "pdp.heading_change_correction" => "to the heel's direction",
+        "pdp.drift_correction" => "the trajectory's de-drift",
         "trajectory.lever_arm_correction" => "heel-to-heel walking vector",
         "turns.detect" => "from the IMU",
         "validation.treadmill_detection" => "from the mocap",

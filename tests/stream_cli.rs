@@ -156,35 +156,118 @@ fn stdin_gives_the_file_strides() {
     assert!(worst > 0.0 && worst < 0.01, "{worst}");
 }
 
-/// Standard input carries the device's orientation: asking for fpalab's own (strapdown, VQF) is refused with
-/// what to do, not streamed with other numbers than `analyze` gives for the same parameters.
+/// Raw IMU lines on standard input (`--preset`) are oriented causally as they come (the strapdown in the
+/// estimator or the 6D VQF, the gyroscope bias estimated as the samples come, x-io resampled as it comes at
+/// `orientation.resample_hz`) and give `fpalab analyze --out`'s rows with the same parameters: gaitmap left
+/// (auto = strapdown) and right (VQF) at the layout's 204.8 Hz, x-io at 400 Hz; the header says how, the
+/// strides before the bias was known are marked (all of gaitmap's, none of x-io's).
 #[test]
-fn stdin_refuses_an_orientation_it_does_not_compute() {
+fn stdin_raw_lines_are_oriented_causally_and_equal_analyze() {
     let dir = tempfile::tempdir().unwrap();
-    let head: Vec<u8> =
-        std::fs::read(root().join("sample_sessions/P01/nw.csv")).unwrap().into_iter().take(400).collect();
-    for source in ["strapdown", "vqf"] {
-        let params = dir.path().join(format!("{source}.toml"));
-        std::fs::write(&params, format!("[orientation]\nsource = \"{source}\"\n")).unwrap();
+    let toml = |name: &str, body: &str| {
+        let f = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&f, body).unwrap();
+        f.to_str().unwrap().to_string()
+    };
+    let auto = toml("auto", "[orientation]\ngyro_bias = \"causal\"\n");
+    let vqf = toml("vqf", "[orientation]\nsource = \"vqf\"\ngyro_bias = \"causal\"\n");
+    let hz400 = toml("hz400", "[orientation]\ngyro_bias = \"causal\"\nresample_hz = 400.0\n");
+    for (k, (file, preset, side, p, note, all_before)) in [
+        ("tests/data/gaitmap/imu_sample.csv", "gaitmap-left", "left", &auto, "at the layout's 204.8 Hz", true),
+        ("tests/data/gaitmap/imu_sample.csv", "gaitmap-right", "right", &vqf, "by the 6D VQF", true),
+        ("tests/data/xio/short_walk.csv", "xio", "right", &hz400, "resampled as they come at 400 Hz", false),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let common = ["--preset", preset, "--side", side, "--calibration", "none", "--params", p];
         let o = with_stdin(
-            &["stream", "-", "--side", "right", "--calibration", "none", "--params", params.to_str().unwrap()],
-            &head,
+            &[&["stream", "-", "--jsonl", "--report"][..], &common[..]].concat(),
+            &std::fs::read(root().join(file)).unwrap(),
         );
+        assert!(o.status.success(), "{preset}: {}", String::from_utf8_lossy(&o.stderr));
+        let warnings: Vec<String> =
+            events(&o, "warning").iter().filter_map(|v| v["warning"].as_str().map(String::from)).collect();
+        assert!(warnings.iter().any(|w| w.contains(note) && w.contains("causally")), "{preset}: {warnings:?}");
+        let fpas = events(&o, "fpa");
+        let before = fpas.iter().filter(|v| v["before_gyro_bias"] == true).count();
+        assert_eq!(before, if all_before { fpas.len() } else { 0 }, "{preset}");
+        let report = &events(&o, "report")[0];
+        assert!(report["gyro_bias"][0]["bias"].as_str().unwrap().starts_with("gyroscope bias causal"), "{report}");
+        let strides = events(&o, "stride");
+        let csv = dir.path().join(format!("{k}.csv"));
+        let a = fpalab(&[&["analyze", file, "--out", csv.to_str().unwrap()][..], &common[..]].concat());
+        assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut rows = text.lines().filter(|l| !l.starts_with('#'));
+        let head: Vec<&str> = rows.next().unwrap().split(',').collect();
+        let rows: Vec<Vec<&str>> = rows.map(|l| l.split(',').collect()).collect();
+        assert!(rows.len() > 10, "{preset}");
+        assert_eq!(rows.len(), strides.len(), "{preset}");
+        for (r, s) in rows.iter().zip(&strides) {
+            for col in ["t_start_s", "t_end_s", "fpa_pdp_deg", "fpa_traj_deg", "stride_length_m", "flags"] {
+                let k = head.iter().position(|h| *h == col).unwrap();
+                let (a, b) = (r[k], &s[col]);
+                match (a.parse::<f64>(), b.as_f64()) {
+                    (Ok(x), Some(y)) => assert!((x - y).abs() <= 1e-9, "{preset} {col}: {x} vs {y}"),
+                    _ => assert_eq!(a, b.as_str().unwrap_or(""), "{preset} {col}"),
+                }
+            }
+        }
+        eprintln!("{preset} from standard input: {} rows equal to analyze's", rows.len());
+    }
+}
+
+/// What standard input still cannot do is refused with what to do, not streamed with other numbers than
+/// `analyze` gives: fpalab's own orientation from DOT lines; raw lines with timestamps from a column (x-io)
+/// and no rate given up front (`orientation.resample_hz` or `--rate`); the whole-file gyroscope bias; the
+/// vendor orientation for raw lines. The DOT's own orientation still streams.
+#[test]
+fn stdin_refuses_what_it_cannot_compute() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = |name: &str, body: &str| {
+        let f = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&f, body).unwrap();
+        f.to_str().unwrap().to_string()
+    };
+    let refused = |args: &[&str], file: &str, needles: &[&str]| {
+        let head: Vec<u8> = std::fs::read(root().join(file)).unwrap().into_iter().take(2000).collect();
+        let o = with_stdin(&[&["stream", "-", "--calibration", "none"][..], args].concat(), &head);
         let err = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success(), "{source}: {err}");
-        assert!(
-            err.contains(&format!("orientation.source = \"{source}\"")) && err.contains("fpalab stream FILE"),
-            "{err}"
+        assert!(!o.status.success(), "{args:?}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "`{n}` in {err}");
+        }
+    };
+    for source in ["strapdown", "vqf"] {
+        let p = toml(source, &format!("[orientation]\nsource = \"{source}\"\n"));
+        refused(
+            &["--side", "right", "--params", &p],
+            "sample_sessions/P01/nw.csv",
+            &[&format!("orientation.source = \"{source}\""), "--preset", "fpalab stream FILE"],
         );
     }
-    // The device's own orientation still streams.
-    let params = dir.path().join("vendor.toml");
-    std::fs::write(&params, "[orientation]\nsource = \"vendor\"\n").unwrap();
-    let file = std::fs::read(root().join("sample_sessions/P01/nw.csv")).unwrap();
-    let o = with_stdin(
-        &["stream", "-", "--side", "right", "--calibration", "none", "--jsonl", "--params", params.to_str().unwrap()],
-        &file,
+    let causal = toml("causal", "[orientation]\ngyro_bias = \"causal\"\n");
+    refused(
+        &["--side", "right", "--preset", "xio", "--params", &causal],
+        "tests/data/xio/short_walk.csv",
+        &["column `Time (s)`", "orientation.resample_hz", "--rate HZ"],
     );
+    refused(
+        &["--side", "left", "--preset", "gaitmap-left"],
+        "tests/data/gaitmap/imu_sample.csv",
+        &["orientation.gyro_bias = \"whole-file\"", "orientation.gyro_bias = \"causal\""],
+    );
+    let vendor = toml("vendor", "[orientation]\nsource = \"vendor\"\ngyro_bias = \"causal\"\n");
+    refused(
+        &["--side", "left", "--preset", "gaitmap-left", "--params", &vendor],
+        "tests/data/gaitmap/imu_sample.csv",
+        &["no orientation", "orientation.source = \"vendor\""],
+    );
+    // The device's own orientation still streams.
+    let p = toml("vendor-dot", "[orientation]\nsource = \"vendor\"\n");
+    let file = std::fs::read(root().join("sample_sessions/P01/nw.csv")).unwrap();
+    let o = with_stdin(&["stream", "-", "--side", "right", "--calibration", "none", "--jsonl", "--params", &p], &file);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(events(&o, "stride").len() > 30);
 }

@@ -1,5 +1,6 @@
 //! `fpalab stream`: replay a recording through the streaming estimator ([`crate::stream`]) and print each
-//! stride's FPA as soon as it is known; or read DOT CSV lines from standard input (`-`).
+//! stride's FPA as soon as it is known; or read DOT CSV lines, or raw IMU lines of a preset (oriented
+//! causally), from standard input (`-`).
 
 use crate::analysis::{self, TrialInputs};
 use crate::calibration::SensorToFoot;
@@ -48,7 +49,9 @@ pub struct Args {
     /// Parameter file (TOML, see `fpalab params`), or a named set: heijs2023 (default), tan2021, fpalab.
     #[arg(long)]
     pub params: Option<PathBuf>,
-    /// Column layout of a raw IMU CSV (single file only): gaitmap-left, gaitmap-right, xio.
+    /// Column layout of a raw IMU CSV: gaitmap-left, gaitmap-right, xio. A single file, or standard input
+    /// (`-`): raw lines oriented here, causally, as they come (needs orientation.gyro_bias = "causal"; lines
+    /// with a time column also orientation.resample_hz or --rate).
     #[arg(long)]
     pub preset: Option<String>,
     /// Replay at the recording's own pace (sleep until each packet's time).
@@ -65,7 +68,8 @@ pub struct Args {
     /// Samples per packet handed to the estimator (Bluetooth delivers several at a time).
     #[arg(long, default_value_t = 1)]
     pub packet: usize,
-    /// Standard input: the sample rate, Hz (else the `OutputRate:` line of the stream).
+    /// Standard input: the sample rate, Hz (else the `OutputRate:` line of the stream); raw lines with a
+    /// time column (`--preset xio`): the rate they are resampled onto as they come.
     #[arg(long)]
     pub rate: Option<f64>,
     /// Standard input: the session whose calibration trials give the calibration (fixture or optical).
@@ -997,22 +1001,134 @@ fn session_calibration_data(path: &Path, params: &mut Params) -> anyhow::Result<
     Ok(data)
 }
 
-fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
-    let side = args.side.context("standard input needs --side left|right")?;
-    // Lines from a device bridge carry the device's orientation (`Quat_*`), which the stream uses; fpalab's
-    // own orientation (strapdown, VQF) is not computed from standard input, so asking for it is refused
-    // rather than silently giving other numbers than `analyze` with the same parameters.
-    if matches!(
-        params.orientation.source,
-        crate::params::OrientationSource::Strapdown | crate::params::OrientationSource::Vqf
-    ) {
+/// Raw IMU lines on standard input (`--preset NAME`), oriented here as they come: the line reader, the
+/// resampler (at `orientation.resample_hz`, or `--rate` for timestamps from a column), and the orientation
+/// with the causal gyroscope bias (the strapdown in the estimator, or the 6D VQF).
+struct StdinRaw {
+    reader: crate::stream::lines::RawLineReader,
+    resampler: Option<crate::stream::raw::Resampler>,
+    orient: crate::stream::raw::RawStream,
+    grid: Vec<crate::stream::raw::GridSample>,
+    rate_hz: f64,
+    strapdown: bool,
+    note: String,
+}
+
+impl StdinRaw {
+    /// One line: the samples it completes (none for a header, comment or duplicate line).
+    fn line(&mut self, text: &str, out: &mut Vec<StreamSample>) -> anyhow::Result<()> {
+        let Some(l) = self.reader.line(text).map_err(|e| anyhow::anyhow!("standard input: {e}"))? else {
+            return Ok(());
+        };
+        match &mut self.resampler {
+            None => out.push(self.orient.sample(l.time_s, l.acc_s_mps2, l.gyr_s_radps, true, 0)),
+            Some(r) => {
+                self.grid.clear();
+                r.push(l.time_s, l.acc_s_mps2, l.gyr_s_radps, true, &mut self.grid);
+                for g in &self.grid {
+                    out.push(self.orient.sample(g.time_s, g.acc_s_mps2, g.gyr_s_radps, g.valid, g.missing_before));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The input ended: the resampler's last grid samples.
+    fn finish(&mut self, out: &mut Vec<StreamSample>) {
+        if let Some(r) = &mut self.resampler {
+            self.grid.clear();
+            r.finish(&mut self.grid);
+            for g in &self.grid {
+                out.push(self.orient.sample(g.time_s, g.acc_s_mps2, g.gyr_s_radps, g.valid, g.missing_before));
+            }
+        }
+    }
+}
+
+/// How standard input is oriented: `None` for DOT lines (their `Quat_*`), else raw lines of `--preset`
+/// oriented causally, with what `analyze` does with the same parameters where a stream can; refused,
+/// with what to do, where it cannot (docs/streaming.md, "Standard input").
+fn stdin_raw(args: &Args, params: &Params) -> anyhow::Result<Option<StdinRaw>> {
+    use crate::params::{GyroBias, OrientationSource as O};
+    let own = matches!(params.orientation.source, O::Strapdown | O::Vqf);
+    let Some(name) = args.preset.as_deref() else {
+        if own {
+            bail!(
+                "standard input: orientation.source = \"{}\" is not computed from DOT lines (their dv/dq would be \
+                 turned into rates at the stream's stated rate, analyze uses the whole file's median interval, so \
+                 the numbers would differ from analyze's); pipe a raw IMU CSV with --preset (gaitmap-left, \
+                 gaitmap-right, xio), set orientation.source to auto or vendor (the lines' Quat_*), or stream the \
+                 file itself (`fpalab stream FILE` orients it causally)",
+                params.orientation.source.as_str()
+            );
+        }
+        return Ok(None);
+    };
+    let preset = crate::io::generic::Preset::from_name(name)?;
+    if params.orientation.source == O::Vendor {
         bail!(
-            "standard input: orientation.source = \"{}\" is not computed from standard input (the lines' own \
-             orientation, Quat_*, is used); set orientation.source to auto or vendor, or stream the file itself \
-             (`fpalab stream FILE` orients it causally)",
-            if params.orientation.source == crate::params::OrientationSource::Vqf { "vqf" } else { "strapdown" }
+            "standard input: --preset {name} lines have no orientation, so orientation.source = \"vendor\" cannot \
+             be used; use auto, strapdown or vqf"
         );
     }
+    if params.orientation.gyro_bias != GyroBias::Causal {
+        bail!(
+            "standard input: raw lines are oriented as they come, and orientation.gyro_bias = \"whole-file\" needs \
+             the whole recording's rests; set orientation.gyro_bias = \"causal\" (analyze with the same parameters \
+             then gives the same strides)"
+        );
+    }
+    let reader = crate::stream::lines::RawLineReader::new(preset.layout());
+    let strapdown = params.orientation.source != O::Vqf;
+    let r_param = params.orientation.resample_hz;
+    let (rate_hz, resample, how) = if r_param > 0.0 {
+        (r_param, true, format!("resampled as they come at {r_param} Hz (orientation.resample_hz, as analyze)"))
+    } else if let Some(r) = reader.fixed_rate_hz() {
+        (r, false, format!("at the layout's {r} Hz"))
+    } else if let Some(r) = args.rate {
+        let r = if r.is_finite() && r > 0.0 { r } else { bail!("--rate must be > 0 Hz, got {r}") };
+        (
+            r,
+            true,
+            format!(
+                "resampled as they come at {r} Hz (--rate; analyze resamples irregular timestamps at the whole file's \
+                 mean rate instead: set orientation.resample_hz = {r} for the same numbers)"
+            ),
+        )
+    } else {
+        bail!(
+            "standard input: the lines' timestamps (column `{}`) may be irregular, and analyze resamples such a file \
+             at the whole file's mean rate, which a stream does not know; set orientation.resample_hz (analyze then \
+             uses it too) or give --rate HZ",
+            reader.time_column().unwrap_or("time")
+        );
+    };
+    let orient = match strapdown {
+        true => crate::stream::raw::RawStream::strapdown(nalgebra::Vector3::zeros()),
+        false => crate::stream::raw::RawStream::new(rate_hz, params, nalgebra::Vector3::zeros()),
+    }
+    .with_causal_bias(rate_hz, params);
+    let by = if strapdown { "the strapdown (in the estimator)" } else { "the 6D VQF" };
+    Ok(Some(StdinRaw {
+        note: format!(
+            "stream: raw lines ({}) {how}, oriented sample by sample, causally, by {by}; the gyroscope bias \
+             estimated as the samples come (orientation.gyro_bias = \"causal\")",
+            preset.name()
+        ),
+        reader,
+        resampler: resample.then(|| crate::stream::raw::Resampler::new(rate_hz)),
+        orient,
+        grid: Vec::with_capacity(8),
+        rate_hz,
+        strapdown,
+    }))
+}
+
+fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
+    let side = args.side.context("standard input needs --side left|right")?;
+    // DOT lines carry the device's orientation (`Quat_*`), which the stream uses; raw IMU lines (`--preset`)
+    // are oriented here, causally, as `analyze` orients the file with the same parameters.
+    let mut raw_in = stdin_raw(args, params)?;
     let mut walking = None;
     let cal = match (params.calibration, &args.session) {
         (CalibrationMode::None, _) => SensorToFoot::identity(),
@@ -1070,7 +1186,11 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         early: None,
         bias_known_s: None,
     };
-    header(&mut stdout, args, "stdin", &cal, &[])?;
+    let notes: Vec<String> = raw_in.iter().map(|r| r.note.clone()).collect();
+    header(&mut stdout, args, "stdin", &cal, &notes)?;
+    if raw_in.is_some() {
+        printer.bias_known_s = Some(None);
+    }
     let mut ev = Vec::with_capacity(16);
     let mut buf = Vec::with_capacity(args.packet);
     let mut strides = Vec::new();
@@ -1079,11 +1199,15 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
                      ev: &mut Vec<StreamEvent>,
                      tot: &mut Totals,
                      out: &mut std::io::StdoutLock<'_>,
-                     strides: &mut Vec<crate::estimate::Stride>|
+                     strides: &mut Vec<crate::estimate::Stride>,
+                     bias_known: Option<f64>|
      -> anyhow::Result<()> {
         let t0 = Instant::now();
         est.push_all(buf, ev);
         tot.busy += t0.elapsed();
+        if let (Some(None), Some(t)) = (printer.bias_known_s, bias_known) {
+            printer.bias_known_s = Some(Some(t));
+        }
         tot.samples += buf.len();
         buf.clear();
         for e in ev.drain(..) {
@@ -1095,28 +1219,55 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
         out.flush()?;
         Ok(())
     };
-    for line in stdin.lines() {
-        let line = line.context("standard input")?;
-        let Some(sample) = reader.line(&line).map_err(|e| anyhow::anyhow!("standard input: {e}"))? else {
-            continue;
+    let mut lines = stdin.lines();
+    let mut raw_out = Vec::with_capacity(8);
+    loop {
+        raw_out.clear();
+        let line = match lines.next() {
+            Some(l) => Some(l.context("standard input")?),
+            None => None,
         };
-        if est.is_none() {
-            let rate = reader.rate_hz().context("standard input: no sample rate")?;
-            let mut cfg = StreamConfig::new(rate, side, cal.clone(), params.clone(), reader.increments());
-            cfg.walking = walking.clone();
-            tot.rate_hz = rate;
-            est = Some(StreamEstimator::new(cfg)?);
+        match (&mut raw_in, &line) {
+            (None, None) => break,
+            (None, Some(line)) => {
+                if let Some(s) = reader.line(line).map_err(|e| anyhow::anyhow!("standard input: {e}"))? {
+                    raw_out.push(s);
+                }
+            }
+            (Some(r), Some(line)) => r.line(line, &mut raw_out)?,
+            (Some(r), None) => r.finish(&mut raw_out),
         }
-        let e = est.as_mut().expect("made above");
-        buf.push(sample);
-        if buf.len() >= args.packet {
-            flush(e, &mut buf, &mut ev, &mut tot, &mut stdout, &mut strides)?;
+        for sample in raw_out.drain(..) {
+            if est.is_none() {
+                let (rate, increments) = match &raw_in {
+                    Some(r) => (r.rate_hz, false),
+                    None => (reader.rate_hz().context("standard input: no sample rate")?, reader.increments()),
+                };
+                let mut cfg = StreamConfig::new(rate, side, cal.clone(), params.clone(), increments);
+                cfg.walking = walking.clone();
+                cfg.strapdown = raw_in.as_ref().is_some_and(|r| r.strapdown);
+                tot.rate_hz = rate;
+                est = Some(StreamEstimator::new(cfg)?);
+            }
+            let e = est.as_mut().expect("made above");
+            buf.push(sample);
+            if buf.len() >= args.packet {
+                let known = raw_in.as_ref().and_then(|r| r.orient.bias_settled()).map(|b| b.time_s);
+                flush(e, &mut buf, &mut ev, &mut tot, &mut stdout, &mut strides, known)?;
+            }
+        }
+        if line.is_none() {
+            break;
         }
     }
     let Some(mut e) = est else {
-        bail!("standard input: no data rows (a DOT CSV header row and samples were expected)");
+        bail!(
+            "standard input: no data rows ({} header row and samples were expected)",
+            if raw_in.is_some() { "the preset's" } else { "a DOT CSV" }
+        );
     };
-    flush(&mut e, &mut buf, &mut ev, &mut tot, &mut stdout, &mut strides)?;
+    let known = raw_in.as_ref().and_then(|r| r.orient.bias_settled()).map(|b| b.time_s);
+    flush(&mut e, &mut buf, &mut ev, &mut tot, &mut stdout, &mut strides, known)?;
     e.finish(&mut ev);
     for x in ev.drain(..) {
         if let StreamEvent::Stride { stride, .. } = &x {
@@ -1127,6 +1278,13 @@ fn run_stdin(args: &Args, params: &mut Params) -> anyhow::Result<()> {
     tot.variance_delay = e.variance_delay_samples();
     if let Some(c) = printer.settled.take() {
         tot.settled.push(("stdin".into(), c, None));
+    }
+    if let Some(c) = raw_in.as_ref().and_then(|r| r.orient.causal_bias()) {
+        let note = crate::orientation::causal_bias_note(c);
+        if !args.jsonl {
+            writeln!(stdout, "stdin: {note}")?;
+        }
+        tot.bias.push(("stdin".into(), note));
     }
     let mut est_all = crate::estimate::Estimate::empty();
     est_all.side = side;

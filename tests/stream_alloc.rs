@@ -1,6 +1,7 @@
 //! The streaming estimator allocates nothing per sample in steady state (issue 17): a counting global
-//! allocator around a replay of a sample trial. Allocations happen per stride (its flag list, the events
-//! it returns), never per sample.
+//! allocator around a replay of a sample trial (its own orientation), and around the raw chain (the causal
+//! gyroscope bias, the causal strapdown). Allocations happen per stride (its flag list, the events it
+//! returns), never per sample.
 
 use fpalab::analysis;
 use fpalab::params::Params;
@@ -60,6 +61,53 @@ fn no_allocation_per_sample() {
     let strides = est.strides() - strides0;
     let n = samples.len() - warm;
     eprintln!("{allocs} allocations over {n} samples and {strides} strides");
+    assert!(strides > 300, "{strides}");
+    assert!(allocs <= 8 * strides, "{allocs} allocations for {strides} strides");
+    assert!(allocs * 20 < n, "{allocs} allocations for {n} samples");
+}
+
+/// The raw chain of a live device: `RawStream` with the causal gyroscope bias (`CausalGyroBias`) and the
+/// estimator's causal strapdown, on P01 10MIN's increments as raw samples (acc + gyr, no orientation):
+/// no allocation per sample either.
+#[test]
+fn no_allocation_per_sample_with_the_causal_bias_and_strapdown() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let s = fpalab::io::manifest::load_session(&root.join("sample_sessions/P01/session.toml")).unwrap();
+    let trial = s.trials.iter().find(|t| t.name == "10MIN").unwrap();
+    let rec = analysis::read_session_imu(&s, &trial.imu).unwrap();
+    let (acc, gyr) = fpalab::orientation::raw_acc_gyr(&rec).unwrap();
+    let mut p = Params::default();
+    p.orientation.gyro_bias = fpalab::params::GyroBias::Causal;
+    let rate = rec.sample_rate_hz;
+    let cal = fpalab::calibration::SensorToFoot::identity();
+    let cfg = StreamConfig::new(rate, s.side, cal, p.clone(), false).with_strapdown();
+    let mut est = StreamEstimator::new(cfg).unwrap();
+    let mut orient = fpalab::stream::raw::RawStream::strapdown(nalgebra::Vector3::zeros()).with_causal_bias(rate, &p);
+    let mut missing = vec![0u64; rec.len()];
+    for g in &rec.gaps {
+        missing[g.before_index + 1] += g.missing_samples;
+    }
+    let mut ev = Vec::with_capacity(64);
+    let mut push = |i: usize, est: &mut StreamEstimator, ev: &mut Vec<_>| {
+        let valid = rec.valid.get(i).copied().unwrap_or(true);
+        let x = orient.sample(rec.time_s[i], acc[i], gyr[i], valid, missing[i]);
+        est.push(&x, ev);
+        ev.clear();
+    };
+    let warm = (60.0 * rate) as usize;
+    for i in 0..warm {
+        push(i, &mut est, &mut ev);
+    }
+    let strides0 = est.strides();
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for i in warm..rec.len() {
+        push(i, &mut est, &mut ev);
+    }
+    let allocs = ALLOCS.load(Ordering::Relaxed) - before;
+    let strides = est.strides() - strides0;
+    let n = rec.len() - warm;
+    eprintln!("raw chain: {allocs} allocations over {n} samples and {strides} strides");
+    assert!(orient.bias_settled().is_some(), "P01 10MIN starts standing");
     assert!(strides > 300, "{strides}");
     assert!(allocs <= 8 * strides, "{allocs} allocations for {strides} strides");
     assert!(allocs * 20 < n, "{allocs} allocations for {n} samples");

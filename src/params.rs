@@ -169,6 +169,10 @@ pub struct StanceParams {
     pub acc_var_max: f64,
     /// Half-width of the local-variance window, s.
     pub acc_var_half_window_s: f64,
+    /// The detector's ‖a‖ and ‖ω‖ are those of the mean specific force and angular rate over the last this
+    /// long, s (the DOT's 60 Hz sample interval, over which its `dv` and `dq` are integrals: 1 sample at
+    /// 60 Hz, 20 at 1200 Hz).
+    pub signal_mean_s: f64,
     /// Upper bound of ‖ω‖, deg/s.
     pub gyr_norm_max_dps: f64,
     /// Minimum mid-stance duration, s.
@@ -192,6 +196,7 @@ impl Default for StanceParams {
             acc_norm_max_mps2: 11.0,
             acc_var_max: 3.0,
             acc_var_half_window_s: 0.05,
+            signal_mean_s: 0.0167,
             gyr_norm_max_dps: 50.0,
             min_duration_s: 0.167,
             merge_gap_s: 0.1,
@@ -745,6 +750,9 @@ pub const PARAMS: &[ParamSpec] = &[
     num!(stance.acc_var_half_window_s, "s", Range::ge(0.0).le(2.0), 0.005, "variance half window", "§6.1",
         "Half width of the local-variance window (the thesis' s = 3 samples at 60 Hz).",
         samples = acc_var_half_window),
+    num!(stance.signal_mean_s, "s", Range::ge(0.0).le(0.5), 0.001, "signal mean window", "",
+        "The four conditions look at the mean acceleration and angular rate over the last this long, as the thesis's 60 Hz DOT samples are (its dv and dq integrate over the 1/60 s interval): 1 sample at 60 Hz, so the thresholds mean the same at 200 or 1200 Hz, where single samples carry more noise and impacts.",
+        samples = signal_mean),
     num!(stance.gyr_norm_max_dps, "deg/s", Range::gt(0.0), 0.5, "|ω| max", "§6.1",
         "Mid-stance: upper bound of the angular rate norm |ω|."),
     num!(stance.min_duration_s, "s", Range::ge(0.0).lt(10.0), 0.005, "min stance duration", "§6.1",
@@ -926,6 +934,8 @@ pub struct SampleCounts {
     pub merge_gap: usize,
     /// Hanning window length, samples (odd, ≥ 1).
     pub hanning_len: usize,
+    /// Length of the trailing mean the stance detector looks at, samples (≥ 1).
+    pub signal_mean: usize,
     /// Maximum stride lead into a stance, samples (`usize::MAX / 4` when off).
     pub max_stance_lead: usize,
 }
@@ -996,6 +1006,7 @@ impl Params {
             min_stance: n(self.stance.min_duration_s).max(1),
             merge_gap: n(self.stance.merge_gap_s),
             hanning_len,
+            signal_mean: n(self.stance.signal_mean_s).max(1),
             max_stance_lead: if self.stance.max_stance_lead_s > 0.0 {
                 n(self.stance.max_stance_lead_s).max(1)
             } else {

@@ -42,11 +42,11 @@ impl Stance {
 /// Per-sample detector signals and the detected phases.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StanceDetection {
-    /// ‖a‖, m/s².
+    /// ‖a‖ of the mean specific force over the last `stance.signal_mean_s` ([`trailing_mean`]), m/s².
     pub acc_norm_mps2: Vec<f64>,
     /// Local variance of ‖a‖, (m/s²)².
     pub acc_var: Vec<f64>,
-    /// ‖ω‖, deg/s.
+    /// ‖ω‖ of the mean angular rate over the last `stance.signal_mean_s`, deg/s.
     pub gyr_norm_dps: Vec<f64>,
     /// All three per-sample conditions hold.
     pub still: Vec<bool>,
@@ -94,9 +94,16 @@ pub fn detect_into(
     let c = params.samples(rate_hz);
     let n = acc_mps2.len().min(gyr_radps.len());
     out.acc_norm_mps2.clear();
-    out.acc_norm_mps2.extend(acc_mps2[..n].iter().map(|a| a.norm()));
     out.gyr_norm_dps.clear();
-    out.gyr_norm_dps.extend(gyr_radps[..n].iter().map(|w| w.norm().to_degrees()));
+    if c.signal_mean <= 1 {
+        out.acc_norm_mps2.extend(acc_mps2[..n].iter().map(|a| a.norm()));
+        out.gyr_norm_dps.extend(gyr_radps[..n].iter().map(|w| w.norm().to_degrees()));
+    } else {
+        let w = c.signal_mean;
+        out.acc_norm_mps2.extend((0..n).map(|i| trailing_mean(&acc_mps2[i.saturating_sub(w - 1)..=i]).norm()));
+        out.gyr_norm_dps
+            .extend((0..n).map(|i| trailing_mean(&gyr_radps[i.saturating_sub(w - 1)..=i]).norm().to_degrees()));
+    }
     moving_variance_into(&out.acc_norm_mps2, c.acc_var_half_window, &mut out.acc_var);
     let (acc_norm, acc_var, gyr_norm_dps) = (&out.acc_norm_mps2, &out.acc_var, &out.gyr_norm_dps);
     out.still.clear();
@@ -108,6 +115,24 @@ pub fn detect_into(
     out.min_samples = c.min_stance;
     if p.recover_missed {
         recover_missed(out, valid, rate_hz, params);
+    }
+}
+
+/// The mean of the last samples up to and including the current one (`window`: the last
+/// `SampleCounts::signal_mean` samples, fewer at the start), summed oldest first. The batch detector and the
+/// stream ([`crate::stream`]) both call this, so their ‖a‖ and ‖ω‖ are the same to the bit. With one sample
+/// it is that sample unchanged.
+pub fn trailing_mean<'a>(window: impl IntoIterator<Item = &'a Vector3<f64>>) -> Vector3<f64> {
+    let mut sum = Vector3::zeros();
+    let mut k = 0usize;
+    for v in window {
+        sum += v;
+        k += 1;
+    }
+    if k <= 1 {
+        sum
+    } else {
+        sum / k as f64
     }
 }
 

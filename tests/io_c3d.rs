@@ -531,10 +531,22 @@ fn a_real_blue_trident_c3d_reads_and_gives_strides() {
     params.calibration = fpalab::params::CalibrationMode::None;
     let t = fpalab::analysis::analyze_recording(&path, r, fpalab::model::Side::Left, &params).unwrap();
     let strides = &t.estimate.strides;
-    // Seen: 11 strides, 9 with a trajectory FPA, lengths up to 1.6 m (two merged strides 2–3 m).
-    assert!(strides.len() >= 8, "{} strides", strides.len());
-    let long: Vec<f64> = strides.iter().map(|s| s.stride_length_m).filter(|l| *l > 1.2).collect();
-    assert!(long.len() >= 4 && long.iter().all(|l| *l < 3.5), "{long:?}");
+    // Seen: 11 strides, every mid-stance found by the four conditions (before `stance.signal_mean_s`, at
+    // 1200 Hz the single samples' noise hid 7 of them: 9 strides were recovered and two merged ones of 2.1 and
+    // 3.1 m were left). Lengths 0.2–1.6 m (a turn and gait initiation make the short ones).
+    assert!(strides.len() >= 10, "{} strides", strides.len());
+    use fpalab::estimate::StrideFlag;
+    let recovered = strides.iter().filter(|s| s.flags.contains(&StrideFlag::Recovered)).count();
+    assert_eq!(recovered, 0, "every stance found without the recovery");
+    let walked: Vec<f64> = strides.iter().map(|s| s.stride_length_m).filter(|l| *l > 1.2).collect();
+    assert!(walked.len() >= 5 && walked.iter().all(|l| *l < 1.8), "no merged strides: {walked:?}");
+    // Without the trailing mean (single samples, as before) the same file loses most of its stances.
+    let mut single = params.clone();
+    single.stance.signal_mean_s = 0.0;
+    let r = io::read_imu(&path).unwrap();
+    let t = fpalab::analysis::analyze_recording(&path, r, fpalab::model::Side::Left, &single).unwrap();
+    let recovered = t.estimate.strides.iter().filter(|s| s.flags.contains(&StrideFlag::Recovered)).count();
+    assert!(recovered >= 5, "{recovered} recovered with single samples");
 }
 
 #[test]

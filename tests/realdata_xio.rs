@@ -75,23 +75,25 @@ fn loop_closes_untrimmed_with_lead_limit() {
 }
 
 /// Standing trimmed to 1.5 s at both ends: the chained strides close the loop (first achieved: 0.310 m
-/// native, 0.013 m at 100 Hz, 0.092 m at 60 Hz).
+/// native, 0.013 m at 100 Hz, 0.092 m at 60 Hz; with `stance.signal_mean_s`, 2026-12-20: 0.019 m native,
+/// where single samples split a stance, 0.015 m at 100 Hz).
 #[test]
 fn loop_closes_strapdown() {
     let (e_native, len, _) = closure(0.0, OrientationSource::Strapdown, true);
     assert!(len > 20.0 && len < 26.0, "path {len} m");
-    assert!(e_native < 0.4, "native rate: {e_native} m");
+    assert!(e_native < 0.1, "native rate: {e_native} m");
     let (e100, _, _) = closure(100.0, OrientationSource::Strapdown, true);
     assert!(e100 < 0.15, "100 Hz: {e100} m");
     let (e60, _, _) = closure(60.0, OrientationSource::Strapdown, true);
     assert!(e60 < 0.2, "60 Hz: {e60} m");
 }
 
-/// VQF with rest detection and rest bias estimation (first achieved: 0.533 m native, 0.105 m at 60 Hz).
+/// VQF with rest detection and rest bias estimation (first achieved: 0.533 m native, 0.105 m at 60 Hz; with
+/// `stance.signal_mean_s`: 0.162 m native).
 #[test]
 fn loop_closes_vqf() {
     let (e_native, _, _) = closure(0.0, OrientationSource::Vqf, true);
-    assert!(e_native < 0.7, "native rate: {e_native} m");
+    assert!(e_native < 0.3, "native rate: {e_native} m");
     let (e60, _, _) = closure(60.0, OrientationSource::Vqf, true);
     assert!(e60 < 0.25, "60 Hz: {e60} m");
 }

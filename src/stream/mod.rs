@@ -499,6 +499,10 @@ pub struct StreamEstimator {
     sd_count: usize,
     /// The strides being computed now were held back for the walking calibration.
     holding_back: bool,
+    /// The last `SampleCounts::signal_mean` specific forces and angular rates (oldest first): the stance
+    /// detector's trailing mean ([`stance::trailing_mean`]), when that is longer than one sample.
+    sig_acc: VecDeque<Vector3<f64>>,
+    sig_gyr: VecDeque<Vector3<f64>>,
 }
 
 impl StreamEstimator {
@@ -555,6 +559,8 @@ impl StreamEstimator {
             sd_recent_deg: VecDeque::with_capacity(RECENT_TILT_CORRECTIONS),
             sd_count: 0,
             holding_back: false,
+            sig_acc: VecDeque::with_capacity(counts.signal_mean),
+            sig_gyr: VecDeque::with_capacity(counts.signal_mean),
             walking: cfg.walking.clone().map(|settle| Walking {
                 tilt: if settle.up_s.is_some() { "the static trial".into() } else { String::new() },
                 up_s: settle.up_s.map(|u| u.normalize()),
@@ -675,8 +681,20 @@ impl StreamEstimator {
         // With the strapdown the orientation is made here, when the stance after the sample ends.
         w.quat.push(if self.cfg.strapdown { UnitQuaternion::identity() } else { s.quat_ls });
         w.valid.push(s.valid);
-        w.acc_norm.push(s.acc_s_mps2.norm());
-        w.gyr_dps.push(s.gyr_s_radps.norm().to_degrees());
+        let m = self.setup.counts.signal_mean;
+        if m <= 1 {
+            w.acc_norm.push(s.acc_s_mps2.norm());
+            w.gyr_dps.push(s.gyr_s_radps.norm().to_degrees());
+        } else {
+            if self.sig_acc.len() == m {
+                self.sig_acc.pop_front();
+                self.sig_gyr.pop_front();
+            }
+            self.sig_acc.push_back(s.acc_s_mps2);
+            self.sig_gyr.push_back(s.gyr_s_radps);
+            w.acc_norm.push(stance::trailing_mean(&self.sig_acc).norm());
+            w.gyr_dps.push(stance::trailing_mean(&self.sig_gyr).norm().to_degrees());
+        }
         w.n += 1;
         while self.mv.next_index() + self.half < self.win.n {
             self.detect_next(usize::MAX, out);

@@ -401,6 +401,10 @@ pub struct PlausibilityParams {
     pub max_forward_axis_deg: f64,
     /// Strides with a walking vector the checks need, count.
     pub min_strides: usize,
+    /// Share of `recovered` strides above which the stance thresholds are warned about (0–1).
+    pub max_recovered_share: f64,
+    /// Share of strides flagged other than `turning` above which the trial is warned about (0–1).
+    pub max_flagged_share: f64,
 }
 
 impl Default for PlausibilityParams {
@@ -412,6 +416,8 @@ impl Default for PlausibilityParams {
             max_backward_share: 0.25,
             max_forward_axis_deg: 45.0,
             min_strides: 3,
+            max_recovered_share: 0.5,
+            max_flagged_share: 0.5,
         }
     }
 }
@@ -824,6 +830,10 @@ pub const PARAMS: &[ParamSpec] = &[
         "Calibrations that take the sensor's +x as the foot's forward axis (fixture, none): warn when the median angle between the walking direction and that axis, or the angle of the sensor's +x from horizontal, exceeds this."),
     int!(plausibility.min_strides, "", Range::ge(1.0), 0.05, "strides for the checks", "",
         "The plausibility checks need at least this many strides with a walking vector of ≥ 0.1 m."),
+    num!(plausibility.max_recovered_share, "", Range::ge(0.0).le(1.0), 0.01, "recovered share max", "",
+        "Warn that the stance thresholds do not fit the recording when more than this share of the strides start or end at a recovered mid-stance."),
+    num!(plausibility.max_flagged_share, "", Range::ge(0.0).le(1.0), 0.01, "flagged share max", "",
+        "Warn when more than this share of the strides carry a flag that leaves them out of the summary, turning apart (the warning names the most common flag and its likely cause)."),
     // [validation]
     num!(validation.lowpass_cutoff_hz, "Hz", Range::gt(0.0), 0.1, "marker low-pass", "§8.1",
         "Cut-off of the zero-phase Butterworth low-pass filter on the marker trajectories."),

@@ -540,6 +540,7 @@ fn a_real_blue_trident_c3d_reads_and_gives_strides() {
     assert_eq!(recovered, 0, "every stance found without the recovery");
     let walked: Vec<f64> = strides.iter().map(|s| s.stride_length_m).filter(|l| *l > 1.2).collect();
     assert!(walked.len() >= 5 && walked.iter().all(|l| *l < 1.8), "no merged strides: {walked:?}");
+    assert!(t.warnings.iter().all(|w| !w.starts_with("plausibility:")), "{:?}", t.warnings);
     // Without the trailing mean (single samples, as before) the same file loses most of its stances.
     let mut single = params.clone();
     single.stance.signal_mean_s = 0.0;
@@ -547,6 +548,9 @@ fn a_real_blue_trident_c3d_reads_and_gives_strides() {
     let t = fpalab::analysis::analyze_recording(&path, r, fpalab::model::Side::Left, &single).unwrap();
     let recovered = t.estimate.strides.iter().filter(|s| s.flags.contains(&StrideFlag::Recovered)).count();
     assert!(recovered >= 5, "{recovered} recovered with single samples");
+    // … and says that the stance thresholds do not fit, where the user looks (every output's warnings).
+    let w = t.warnings.iter().find(|w| w.starts_with("plausibility:") && w.contains("recovered"));
+    assert!(w.is_some_and(|w| w.contains("stance thresholds do not fit")), "{:?}", t.warnings);
 }
 
 #[test]

@@ -140,6 +140,7 @@ fn xio_with_random_short_gaps_keeps_its_strides() {
             diffs[diffs.len() / 2]
         );
         assert!(kept >= 0.9, "seed {seed}: kept {kept}");
+        assert!(a.warnings.iter().all(|w| !w.starts_with("plausibility:")), "seed {seed}: {:?}", a.warnings);
         assert!(with_any_gap * 2 > e.strides.len(), "the test needs most strides to hold a gap: {with_any_gap}");
         // Bound: the method's own stride-to-stride SD on real walking (≈ 1°, docs/realdata.md); first measured
         // 0.07–0.46° (printed): a lost run of a few ms changes a kept stride's FPA by less than that.
@@ -163,14 +164,25 @@ fn long_gaps_and_gaps_at_the_fpa_samples_flag() {
     let others = a.estimate.strides.iter().filter(|x| x.flags.contains(&StrideFlag::AcrossGap)).count();
 
     assert_eq!(others, 1, "only the stride with the gap");
-    // A 3-sample gap (7.5 ms) right after stride 12's start sample.
+    // A 3-sample gap (7.5 ms) at stride 12's start sample. The gap itself can move the detected mid-stance
+    // by a sample (the detector's trailing mean, `stance.signal_mean_s`, spans 7 samples here), so it is put
+    // at a few places around the clean start: wherever it touches the start sample of the stride there, that
+    // stride is flagged, and at least one place does touch it.
     let s12 = &clean.estimate.strides[12];
     let t0 = s12.t_start_s;
     let first_after = rec.time_s.iter().position(|t| *t > t0 + 1e-6).unwrap();
-    let drop: Vec<bool> = (0..rec.len()).map(|i| i >= first_after && i < first_after + 3).collect();
-    let a = analyse(&path, remove(&rec, &drop));
-    let hit = a.estimate.strides.iter().find(|x| (x.t_start_s - t0).abs() < 0.01).unwrap();
-    assert!(hit.flags.contains(&StrideFlag::AcrossGap), "gap at the start sample: {:?}", hit.flags);
+    let mut touched = 0;
+    for shift in 0..6 {
+        let from = first_after + shift - 3;
+        let drop: Vec<bool> = (0..rec.len()).map(|i| i >= from && i < from + 3).collect();
+        let a = analyse(&path, remove(&rec, &drop));
+        let hit = a.estimate.strides.iter().find(|x| (x.t_start_s - t0).abs() < 0.02).unwrap();
+        if fpalab::estimate::gap_touches(&a.signals.gaps, hit.start) {
+            touched += 1;
+            assert!(hit.flags.contains(&StrideFlag::AcrossGap), "gap at the start sample: {:?}", hit.flags);
+        }
+    }
+    assert!(touched >= 1, "no placement touched the start sample");
     // The rule in samples, on its own.
     use fpalab::estimate::{gap_matters, lost_time_s};
     use fpalab::model::Gap;
@@ -189,4 +201,27 @@ fn long_gaps_and_gaps_at_the_fpa_samples_flag() {
     zero.gaps.max_lost_s = 0.0;
     assert!(gap_matters(&gaps, 0, 100, Some(90), 400.0, moving, &zero));
     assert!(!gap_matters(&gaps, 0, 40, Some(20), 400.0, moving, &zero), "no gap inside");
+}
+
+/// When most strides lose too much (here 50 ms in the middle of every stride), the result says so where the
+/// user looks, naming the flag and its likely cause: lost packets.
+#[test]
+fn most_strides_across_gaps_is_warned_about() {
+    let (path, rec) = xio();
+    let clean = analyse(&path, rec.clone());
+    let mids: Vec<f64> = clean.estimate.strides.iter().map(|s| 0.5 * (s.t_start_s + s.t_end_s)).collect();
+    let drop: Vec<bool> = rec.time_s.iter().map(|t| mids.iter().any(|m| (*t - m).abs() < 0.025)).collect();
+    let a = analyse(&path, remove(&rec, &drop));
+    let flagged = a.estimate.strides.iter().filter(|s| s.flags.contains(&StrideFlag::AcrossGap)).count();
+    assert!(flagged * 2 > a.estimate.strides.len(), "{flagged} of {}", a.estimate.strides.len());
+    let w = a.warnings.iter().find(|w| w.starts_with("plausibility:") && w.contains("leaves them out of the summary"));
+    let w = w.unwrap_or_else(|| {
+        panic!(
+            "no warning: {:?} {:?}",
+            a.warnings,
+            a.estimate.strides.iter().map(|s| fpalab::estimate::flags_to_string(&s.flags)).collect::<Vec<_>>()
+        )
+    });
+    assert!(w.contains("across-gap") && w.contains("samples were lost"), "{w}");
+    assert!(clean.warnings.iter().all(|w| !w.starts_with("plausibility:")), "{:?}", clean.warnings);
 }

@@ -15,8 +15,14 @@
 //! - **disagreement**: more than `max_disagree_share` of the strides not flagged `turning` are flagged
 //!   `pdp-traj-disagree` (in a turn the two methods disagree with a right foot frame too).
 //!
+//! - **stances**: more than `max_recovered_share` of the strides are `recovered` — the four stance
+//!   conditions miss most mid-stances, so the thresholds do not fit the recording;
+//! - **flagged**: more than `max_flagged_share` of the strides carry a flag other than `turning` (and the
+//!   informative `recovered`) that leaves them out of the summary — the warning names the most common flag
+//!   and what it points to.
+//!
 //! The checks use the strides with a walking vector of at least 0.1 m (as the trajectory FPA does) and
-//! need `min_strides` of them. Each warning starts with `plausibility:`.
+//! need `min_strides` of them (the last two: of all strides). Each warning starts with `plausibility:`.
 
 use super::{Estimate, StrideFlag};
 use crate::params::{CalibrationMode, Params};
@@ -127,6 +133,75 @@ pub fn check(e: &Estimate, params: &Params) -> Vec<String> {
              used.",
             q.max_pdp_traj_diff_deg,
             mode.as_str()
+        ));
+    }
+    out.extend(stance_and_flag_checks(e, params));
+    out
+}
+
+/// What a flag that leaves strides out points to, for the "flagged" warning.
+fn flag_cause(f: StrideFlag) -> &'static str {
+    match f {
+        StrideFlag::AcrossGap => {
+            "samples were lost inside the strides (Bluetooth packets; `fpalab inspect FILE` lists the gaps; \
+             gaps.max_lost_s sets how much a stride may lose)"
+        }
+        StrideFlag::InvalidSamples => "the device marked samples invalid (its status column)",
+        StrideFlag::Long | StrideFlag::Short | StrideFlag::SplitStance => {
+            "the stance detection misses or splits mid-stances (stops, shuffling or an irregular gait, or \
+             stance thresholds that do not fit the sensor: see the Signals view)"
+        }
+        StrideFlag::NoPdp => "no peak deceleration in the late swing (short or very slow strides)",
+        StrideFlag::NoDisplacement => "the foot hardly moves between mid-stances (standing, stepping in place)",
+        StrideFlag::PdpTrajDisagree => "the two methods disagree (see the foot frame)",
+        StrideFlag::Recovered | StrideFlag::Turning => "",
+    }
+}
+
+/// The "stances" and "flagged" checks (module docs), on all strides.
+fn stance_and_flag_checks(e: &Estimate, params: &Params) -> Vec<String> {
+    let q = &params.plausibility;
+    let mut out = Vec::new();
+    let n = e.strides.len();
+    if n < q.min_strides.max(1) {
+        return out;
+    }
+    let recovered = e.strides.iter().filter(|s| s.flags.contains(&StrideFlag::Recovered)).count();
+    if recovered as f64 / n as f64 > q.max_recovered_share {
+        let st = &params.stance;
+        out.push(format!(
+            "plausibility: {recovered} of {n} strides start or end at a mid-stance the four stance conditions \
+             missed (recovered, with relaxed thresholds; more than {:.0} %): the stance thresholds do not fit this \
+             recording. Likely cause: a noisier or faster-sampling sensor, a fast or shuffling gait, or a sensor \
+             that is not on the foot (in its stances |ω| above {} °/s, |a| outside {}–{} m/s² or var(|a|) above \
+             {}). What to do: look at |a| and |ω| in the Signals view and fit stance.* to them (stance.signal_mean_s \
+             averages a fast sensor's samples).",
+            100.0 * q.max_recovered_share,
+            st.gyr_norm_max_dps,
+            st.acc_norm_min_mps2,
+            st.acc_norm_max_mps2,
+            st.acc_var_max
+        ));
+    }
+    // Turns are a walk's own shape, not a fault: only the other flags count.
+    let faulty = |f: &StrideFlag| !matches!(f, StrideFlag::Recovered | StrideFlag::Turning);
+    let flagged: Vec<_> = e.strides.iter().filter(|s| s.flags.iter().any(faulty)).collect();
+    if flagged.len() as f64 / n as f64 > q.max_flagged_share {
+        let mut counts: Vec<(StrideFlag, usize)> = Vec::new();
+        for f in flagged.iter().flat_map(|s| s.flags.iter().copied()).filter(faulty) {
+            match counts.iter_mut().find(|(g, _)| *g == f) {
+                Some((_, c)) => *c += 1,
+                None => counts.push((f, 1)),
+            }
+        }
+        counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let list = counts.iter().map(|(f, c)| format!("{} {c}", f.as_str())).collect::<Vec<_>>().join(", ");
+        let cause = counts.first().map(|(f, _)| flag_cause(*f)).unwrap_or("");
+        out.push(format!(
+            "plausibility: {} of {n} strides carry a flag that leaves them out of the summary ({list}; turns not \
+             counted; more than {:.0} %). Likely cause of the most common flag: {cause}.",
+            flagged.len(),
+            100.0 * q.max_flagged_share,
         ));
     }
     out

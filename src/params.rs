@@ -403,7 +403,7 @@ pub struct PlausibilityParams {
     pub min_strides: usize,
     /// Share of `recovered` strides above which the stance thresholds are warned about (0–1).
     pub max_recovered_share: f64,
-    /// Share of strides flagged other than `turning` above which the trial is warned about (0–1).
+    /// Share of the strides that are not turns carrying a flag, above which the trial is warned about (0–1).
     pub max_flagged_share: f64,
 }
 
@@ -833,7 +833,7 @@ pub const PARAMS: &[ParamSpec] = &[
     num!(plausibility.max_recovered_share, "", Range::ge(0.0).le(1.0), 0.01, "recovered share max", "",
         "Warn that the stance thresholds do not fit the recording when more than this share of the strides start or end at a recovered mid-stance."),
     num!(plausibility.max_flagged_share, "", Range::ge(0.0).le(1.0), 0.01, "flagged share max", "",
-        "Warn when more than this share of the strides carry a flag that leaves them out of the summary, turning apart (the warning names the most common flag and its likely cause)."),
+        "Warn when more than this share of the strides that are not turns carry a flag that leaves them out of the summary (the warning names the most common flag and its likely cause)."),
     // [validation]
     num!(validation.lowpass_cutoff_hz, "Hz", Range::gt(0.0), 0.1, "marker low-pass", "§8.1",
         "Cut-off of the zero-phase Butterworth low-pass filter on the marker trajectories."),

@@ -203,25 +203,24 @@ fn long_gaps_and_gaps_at_the_fpa_samples_flag() {
     assert!(!gap_matters(&gaps, 0, 40, Some(20), 400.0, moving, &zero), "no gap inside");
 }
 
-/// When most strides lose too much (here 50 ms in the middle of every stride), the result says so where the
-/// user looks, naming the flag and its likely cause: lost packets.
+/// When most strides lose too much (here 50 ms in the middle of every stride of the gaitmap walk, 2 × 20 m
+/// of straight walking), the result says so where the user looks, naming the flag and its likely cause.
 #[test]
 fn most_strides_across_gaps_is_warned_about() {
-    let (path, rec) = xio();
-    let clean = analyse(&path, rec.clone());
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gaitmap/imu_sample.csv");
+    let rec = generic::read_with_preset(&path, Preset::GaitmapLeft).unwrap();
+    let run = |rec: ImuRecording| {
+        let p = Params { calibration: CalibrationMode::Fixture, ..Default::default() };
+        analysis::analyze_raw(&path, rec, Side::Left, &p).unwrap()
+    };
+    let clean = run(rec.clone());
+    assert!(clean.warnings.iter().all(|w| !w.starts_with("plausibility:")), "{:?}", clean.warnings);
     let mids: Vec<f64> = clean.estimate.strides.iter().map(|s| 0.5 * (s.t_start_s + s.t_end_s)).collect();
     let drop: Vec<bool> = rec.time_s.iter().map(|t| mids.iter().any(|m| (*t - m).abs() < 0.025)).collect();
-    let a = analyse(&path, remove(&rec, &drop));
+    let a = run(remove(&rec, &drop));
     let flagged = a.estimate.strides.iter().filter(|s| s.flags.contains(&StrideFlag::AcrossGap)).count();
     assert!(flagged * 2 > a.estimate.strides.len(), "{flagged} of {}", a.estimate.strides.len());
-    let w = a.warnings.iter().find(|w| w.starts_with("plausibility:") && w.contains("leaves them out of the summary"));
-    let w = w.unwrap_or_else(|| {
-        panic!(
-            "no warning: {:?} {:?}",
-            a.warnings,
-            a.estimate.strides.iter().map(|s| fpalab::estimate::flags_to_string(&s.flags)).collect::<Vec<_>>()
-        )
-    });
+    let w = a.warnings.iter().find(|w| w.starts_with("plausibility:") && w.contains("out of the summary"));
+    let w = w.unwrap_or_else(|| panic!("no warning: {:?}", a.warnings));
     assert!(w.contains("across-gap") && w.contains("samples were lost"), "{w}");
-    assert!(clean.warnings.iter().all(|w| !w.starts_with("plausibility:")), "{:?}", clean.warnings);
 }

@@ -343,4 +343,7 @@ fn validate_measures_a_treadmill_trial_over_the_belt() {
     assert_eq!(ground.steps.len(), belt.steps.len());
     // No walkway on a treadmill: every stride straight over ground is straight on the belt.
     assert!(same >= 6 && same == straight_g && straight_b >= straight_g, "{same} {straight_g} {straight_b}");
+    // … and the summary says so rather than listing "fixed limits y ∈ [−∞, +∞]".
+    let stamp = report::stamp_lines(&belt).join("\n");
+    assert!(stamp.contains("none on a treadmill in 3") && !stamp.contains("[−∞, +∞]"), "{stamp}");
 }

@@ -88,9 +88,11 @@ fn walking_calibration_matches_dynamic_on_the_simulator() {
             let ed = traj_errors(&s, trial, &sig, &d, &p);
             walk_err.push(mean(&ew));
             dyn_err.push(mean(&ed));
-            assert!(
-                estimate::plausibility::check(&estimate::run(&sig, &w, s.participant.side, &p).unwrap(), &p).is_empty()
-            );
+            let e = estimate::run(&sig, &w, s.participant.side, &p).unwrap();
+            // No warning about the foot frame. (The simulator's lost packets can flag most strides of a short
+            // trial `across-gap`, and the "flagged" warning then says so rightly: not about the calibration.)
+            let warn = estimate::plausibility::check(&e, &p);
+            assert!(warn.iter().all(|w| w.contains("leaves them out of the summary")), "{trial}: {warn:?}");
         }
     }
     let max_rot = yaw_diff.iter().fold(0.0f64, |m, x| m.max(*x));

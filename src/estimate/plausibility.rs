@@ -17,12 +17,12 @@
 //!
 //! - **stances**: more than `max_recovered_share` of the strides are `recovered` — the four stance
 //!   conditions miss most mid-stances, so the thresholds do not fit the recording;
-//! - **flagged**: more than `max_flagged_share` of the strides carry a flag other than `turning` (and the
-//!   informative `recovered`) that leaves them out of the summary — the warning names the most common flag
-//!   and what it points to.
+//! - **flagged**: more than `max_flagged_share` of the strides that are not turns carry a flag (other than
+//!   the informative `recovered`) that leaves them out of the summary — the warning names the most common
+//!   flag and what it points to.
 //!
 //! The checks use the strides with a walking vector of at least 0.1 m (as the trajectory FPA does) and
-//! need `min_strides` of them (the last two: of all strides). Each warning starts with `plausibility:`.
+//! need `min_strides` of them (the last two: of all strides, of the strides that are not turns). Each warning starts with `plausibility:`.
 
 use super::{Estimate, StrideFlag};
 use crate::params::{CalibrationMode, Params};
@@ -183,10 +183,19 @@ fn stance_and_flag_checks(e: &Estimate, params: &Params) -> Vec<String> {
             st.acc_var_max
         ));
     }
-    // Turns are a walk's own shape, not a fault: only the other flags count.
+    // Turns are a walk's own shape, not a fault: turning strides are not counted at all.
     let faulty = |f: &StrideFlag| !matches!(f, StrideFlag::Recovered | StrideFlag::Turning);
-    let flagged: Vec<_> = e.strides.iter().filter(|s| s.flags.iter().any(faulty)).collect();
-    if flagged.len() as f64 / n as f64 > q.max_flagged_share {
+    // The first and last strides start or end in the standing before and after the walk (long, no
+    // displacement): a trial's own shape too, not counted.
+    let walking: Vec<_> = e
+        .strides
+        .iter()
+        .skip(1)
+        .take(n.saturating_sub(2))
+        .filter(|s| !s.flags.contains(&StrideFlag::Turning))
+        .collect();
+    let flagged: Vec<_> = walking.iter().filter(|s| s.flags.iter().any(faulty)).collect();
+    if walking.len() >= q.min_strides.max(1) && flagged.len() as f64 / walking.len() as f64 > q.max_flagged_share {
         let mut counts: Vec<(StrideFlag, usize)> = Vec::new();
         for f in flagged.iter().flat_map(|s| s.flags.iter().copied()).filter(faulty) {
             match counts.iter_mut().find(|(g, _)| *g == f) {
@@ -198,9 +207,10 @@ fn stance_and_flag_checks(e: &Estimate, params: &Params) -> Vec<String> {
         let list = counts.iter().map(|(f, c)| format!("{} {c}", f.as_str())).collect::<Vec<_>>().join(", ");
         let cause = counts.first().map(|(f, _)| flag_cause(*f)).unwrap_or("");
         out.push(format!(
-            "plausibility: {} of {n} strides carry a flag that leaves them out of the summary ({list}; turns not \
-             counted; more than {:.0} %). Likely cause of the most common flag: {cause}.",
+            "plausibility: {} of {} strides that are not turns carry a flag that leaves them out of the summary \
+             ({list}; the first and last strides not counted; more than {:.0} %). Likely cause of the most common flag: {cause}.",
             flagged.len(),
+            walking.len(),
             100.0 * q.max_flagged_share,
         ));
     }

@@ -85,7 +85,7 @@ pub fn stats_ui(ui: &mut egui::Ui, s: &AppState, cache: &StatsCache) {
     // The validation's warnings (walkway limits, trials excluded by the sync check, fallbacks).
     if let Some(v) = &cache.validation {
         for w in v.all_warnings() {
-            ui.colored_label(ui.visuals().warn_fg_color, format!("⚠ {w}"));
+            ui.colored_label(ui.visuals().warn_fg_color, format!("! {w}"));
         }
     }
     let rows: &[SummaryRow] = if cache.summary.is_empty() { &cache.rows } else { &cache.summary };

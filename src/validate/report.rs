@@ -228,14 +228,21 @@ pub fn stamp_lines(v: &Validation) -> Vec<String> {
     ));
     let with_mocap: Vec<&&super::TrialReport> = trials.iter().filter(|t| t.walkway.is_some()).collect();
     let n_auto = with_mocap.iter().filter(|t| t.walkway.is_some_and(|l| l.walkway_auto)).count();
-    let mut fixed: Vec<String> =
-        with_mocap.iter().filter_map(|t| t.walkway.filter(|l| !l.walkway_auto).map(|l| l.describe())).collect();
+    // A treadmill trial has no walkway: its limits are ±∞ (validate, "A treadmill").
+    let unbounded =
+        |l: &crate::model::LabSettings| !l.walkway_auto && !l.walkway_min_m.is_finite() && !l.walkway_max_m.is_finite();
+    let n_belt = with_mocap.iter().filter(|t| t.walkway.is_some_and(|l| unbounded(&l))).count();
+    let mut fixed: Vec<String> = with_mocap
+        .iter()
+        .filter_map(|t| t.walkway.filter(|l| !l.walkway_auto && !unbounded(l)).map(|l| l.describe()))
+        .collect();
     fixed.sort();
     fixed.dedup();
     out.push(format!(
-        "walkway: fixed [lab] limits in {} trials ({}), found from the heel path (auto) in {n_auto}; {} strides excluded by the walkway alone",
-        with_mocap.len() - n_auto,
+        "walkway: fixed [lab] limits in {} trials ({}), found from the heel path (auto) in {n_auto}{}; {} strides excluded by the walkway alone",
+        with_mocap.len() - n_auto - n_belt,
         if fixed.is_empty() { "none".to_string() } else { fixed.join("; ") },
+        if n_belt > 0 { format!(", none on a treadmill in {n_belt}") } else { String::new() },
         trials.iter().map(|t| t.n_outside_walkway_only).sum::<usize>()
     ));
     let synced: Vec<&&super::TrialReport> = trials.iter().filter(|t| t.sync.is_some()).collect();

@@ -63,17 +63,18 @@ fn run(foot: Preset, preset: &str, hz: f64, pos: Option<[f64; 3]>, off: &str) ->
     (traj.mae_deg, pdp.mae_deg, traj.n)
 }
 
-/// Measured (2026-12-20, fixture calibration, strapdown, default sensor position), MAE in °:
+/// Measured (2026-12-20, with `stance.signal_mean_s`; fixture calibration, strapdown, default sensor position),
+/// MAE in °:
 ///
 /// | foot | rate | heijs2023 traj / PDP | tan2021 traj / PDP | fpalab traj / PDP | fpalab PDP without heading-change | without drift |
 /// |---|---|---|---|---|---|---|
-/// | left | 204.8 Hz | 1.03 / 1.27 | 0.97 / 1.08 | 1.02 / 0.85 | 0.87 | 1.08 |
+/// | left | 204.8 Hz | 1.01 / 1.28 | 0.94 / 1.05 | 0.99 / 0.86 | 0.88 | 1.10 |
 /// | left | 60 Hz | 1.07 / 1.36 | 1.03 / 1.11 | 1.07 / 0.91 | 0.93 | 1.16 |
-/// | right | 204.8 Hz | 0.86 / 1.66 | 0.87 / 1.60 | 0.81 / 1.07 | 1.14 | 1.44 |
+/// | right | 204.8 Hz | 0.91 / 1.67 | 0.90 / 1.56 | 0.85 / 1.04 | 1.11 | 1.41 |
 /// | right | 60 Hz | 0.84 / 1.60 | 0.89 / 1.48 | 0.82 / 1.11 | 1.19 | 1.51 |
 ///
 /// The target (corrected PDP ≤ trajectory + 0.3°) holds on both feet since the drift correction
-/// (`pdp.drift_correction`, docs/accuracy.md §7): right 1.067° vs 1.113°, 60 Hz 1.115° vs 1.124°. Bounds:
+/// (`pdp.drift_correction`, docs/accuracy.md §7): right 1.045° vs 1.147°, 60 Hz 1.115° vs 1.124°. Bounds:
 /// the fpalab values + 0.1°; the target itself at 204.8 Hz (at 60 Hz + 0.1°); the corrected PDP no worse
 /// than the thesis PDP; each PDP correction no worse than without it by more than 0.1° (the rule it was
 /// adopted by).
@@ -82,9 +83,9 @@ fn presets_on_gaitmap() {
     // The sensor on the lateral side of the shoe (foot frame: y left, so +y on the left foot), at a
     // guessed position; the default is an instep DOT.
     let bounds = [
-        (Preset::GaitmapLeft, 0.0, [0.10, 0.045, 0.04], 1.12, 0.95),
+        (Preset::GaitmapLeft, 0.0, [0.10, 0.045, 0.04], 1.09, 0.96),
         (Preset::GaitmapLeft, 60.0, [0.10, 0.045, 0.04], 1.17, 1.01),
-        (Preset::GaitmapRight, 0.0, [0.10, -0.045, 0.04], 0.91, 1.17),
+        (Preset::GaitmapRight, 0.0, [0.10, -0.045, 0.04], 0.95, 1.14),
         (Preset::GaitmapRight, 60.0, [0.10, -0.045, 0.04], 0.92, 1.22),
     ];
     let readme = std::fs::read_to_string(data("../../README.md")).unwrap();

@@ -30,8 +30,13 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static A: Counting = Counting;
 
+/// The counter is global: the tests of this binary run one at a time, or one test's set-up (a whole batch
+/// analysis) is counted inside the other's window (seen: 86 704 "allocations" over a window that makes 636).
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn no_allocation_per_sample() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = fpalab::io::manifest::load_session(&root.join("sample_sessions/P01/session.toml")).unwrap();
     let data = analysis::load_calibration_data(&s).unwrap();
@@ -71,6 +76,7 @@ fn no_allocation_per_sample() {
 /// no allocation per sample either.
 #[test]
 fn no_allocation_per_sample_with_the_causal_bias_and_strapdown() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let s = fpalab::io::manifest::load_session(&root.join("sample_sessions/P01/session.toml")).unwrap();
     let trial = s.trials.iter().find(|t| t.name == "10MIN").unwrap();

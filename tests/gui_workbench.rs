@@ -411,6 +411,21 @@ fn layout_round_trips_through_eframe_storage() {
 
 /// Type `text` into the number field labelled `label` as a user does: click it (its text is selected),
 /// one key event per character with a frame after each, then Enter.
+/// Hover over `pos`, then press and release the primary button there (a click on whatever is drawn there,
+/// found by position rather than by label).
+fn click_at(h: &mut egui_kittest::Harness<'_, Workbench>, pos: egui::Pos2) {
+    h.hover_at(pos);
+    h.run();
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: Default::default(),
+        });
+    }
+}
+
 fn type_into(h: &mut egui_kittest::Harness<'_, Workbench>, label: &str, text: &str) {
     // Into view first: the panel scrolls, and a row more above the field can push it below the window.
     h.get_by_role_and_label(Role::SpinButton, label).scroll_to_me();
@@ -638,20 +653,7 @@ fn notifications_are_one_line_each_and_close() {
     let w0 = h.get_by_label(&warnings[0]).rect();
     assert!(w0.height() < 1.5 * line_h, "the warning takes one line: {w0:?}");
     let c = x_beside(&h, w0);
-    h.hover_at(c);
-    h.run();
-    h.event(egui::Event::PointerButton {
-        pos: c,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Default::default(),
-    });
-    h.event(egui::Event::PointerButton {
-        pos: c,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Default::default(),
-    });
+    click_at(&mut h, c);
     guicommon::settle(&mut h);
     assert!(h.query_by_label(&warnings[0]).is_none(), "the orange warning closed");
     if let Some(w1) = warnings.get(1) {
@@ -661,20 +663,7 @@ fn notifications_are_one_line_each_and_close() {
     {
         let w = warnings.iter().find(|w| h.query_by_label(w).is_some()).unwrap().clone();
         let c = x_beside(&h, h.get_by_label(&w).rect());
-        h.hover_at(c);
-        h.run();
-        h.event(egui::Event::PointerButton {
-            pos: c,
-            button: egui::PointerButton::Primary,
-            pressed: true,
-            modifiers: Default::default(),
-        });
-        h.event(egui::Event::PointerButton {
-            pos: c,
-            button: egui::PointerButton::Primary,
-            pressed: false,
-            modifiers: Default::default(),
-        });
+        click_at(&mut h, c);
         guicommon::settle(&mut h);
     }
     let top_none = status_top(&h);
@@ -697,20 +686,7 @@ fn notifications_are_one_line_each_and_close() {
     );
     // Its x dismisses the newest; the one before shows.
     let c = x_beside(&h, m5);
-    h.hover_at(c);
-    h.run();
-    h.event(egui::Event::PointerButton {
-        pos: c,
-        button: egui::PointerButton::Primary,
-        pressed: true,
-        modifiers: Default::default(),
-    });
-    h.event(egui::Event::PointerButton {
-        pos: c,
-        button: egui::PointerButton::Primary,
-        pressed: false,
-        modifiers: Default::default(),
-    });
+    click_at(&mut h, c);
     guicommon::settle(&mut h);
     assert!(h.query_by_label("note 5").is_none());
     h.get_by_label("note 4");

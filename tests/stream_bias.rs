@@ -5,6 +5,7 @@
 
 mod realdata_common;
 mod simcommon;
+mod streamcommon;
 
 use fpalab::analysis;
 use fpalab::model::{ImuRecording, Side};
@@ -15,6 +16,7 @@ use fpalab::stream::raw::{RawStream, Resampler};
 use fpalab::stream::{StreamConfig, StreamEstimator, StreamEvent, StreamSample};
 use nalgebra::Vector3;
 use std::path::{Path, PathBuf};
+use streamcommon::assert_same_strides;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -76,20 +78,6 @@ fn stream_samples(rec: &ImuRecording, rate_hz: f64, resample: bool, p: &Params) 
         }
     }
     (out, o)
-}
-
-fn assert_same_strides(what: &str, stream: &[fpalab::estimate::Stride], batch: &[fpalab::estimate::Stride]) {
-    assert_eq!(stream.len(), batch.len(), "{what}");
-    for (x, y) in stream.iter().zip(batch) {
-        assert_eq!((x.start, x.end, &x.flags, x.pdp_sample), (y.start, y.end, &y.flags, y.pdp_sample), "{what}");
-        assert!((x.stride_length_m - y.stride_length_m).abs() <= 1e-12, "{what} stride {}: length", y.index);
-        for (u, v) in [(x.fpa_pdp_deg, y.fpa_pdp_deg), (x.fpa_traj_deg, y.fpa_traj_deg)] {
-            match (u, v) {
-                (Some(u), Some(v)) => assert!((u - v).abs() <= 1e-9, "{what} stride {}: {u} vs {v}", y.index),
-                (u, v) => assert_eq!(u, v, "{what} stride {}", y.index),
-            }
-        }
-    }
 }
 
 /// With `orientation.gyro_bias = "causal"` the stream (the bias estimated in `RawStream` as the samples

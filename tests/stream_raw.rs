@@ -14,6 +14,8 @@ use fpalab::params::{CalibrationMode, OrientationSource, Params};
 use fpalab::stream::raw::RawStream;
 use fpalab::stream::{StreamConfig, StreamEstimator, StreamEvent, StreamSample};
 use std::path::PathBuf;
+mod streamcommon;
+use streamcommon::assert_same_strides;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -102,21 +104,6 @@ fn run_stream(
         }
     }
     (strides, known, corr)
-}
-
-fn assert_same_strides(what: &str, stream: &[fpalab::estimate::Stride], batch: &[fpalab::estimate::Stride]) {
-    assert_eq!(stream.len(), batch.len(), "{what}");
-    for (x, y) in stream.iter().zip(batch) {
-        assert_eq!((x.start, x.end, &x.flags, x.pdp_sample), (y.start, y.end, &y.flags, y.pdp_sample), "{what}");
-        assert!((x.heading_l_deg - y.heading_l_deg).abs() <= 1e-9, "{what} stride {}: heading", y.index);
-        assert!((x.stride_length_m - y.stride_length_m).abs() <= 1e-12, "{what} stride {}: length", y.index);
-        for (u, v) in [(x.fpa_pdp_deg, y.fpa_pdp_deg), (x.fpa_traj_deg, y.fpa_traj_deg)] {
-            match (u, v) {
-                (Some(u), Some(v)) => assert!((u - v).abs() <= 1e-9, "{what} stride {}: {u} vs {v}", y.index),
-                (u, v) => assert_eq!(u, v, "{what} stride {}", y.index),
-            }
-        }
-    }
 }
 
 /// The causal strapdown in the stream (`StreamConfig::strapdown`) gives the batch's strides with

@@ -238,6 +238,8 @@ fn validate_warns_when_the_fixture_mount_points_backwards() {
     assert_eq!(backwards.len(), 3, "{w:#?}");
     assert!(backwards.iter().all(|w| w.contains("Likely cause") && w.contains("--calibration walking")), "{w:#?}");
     assert!(w.iter().all(|w| !w.contains("walking: plausibility")), "{w:#?}");
+    // The disagreeing strides are warned about once, by the disagreement check, not again as "flagged".
+    assert!(w.iter().all(|w| !w.contains("leaves them out of the summary")), "{w:#?}");
 
     let out = tmp.path().join("v");
     let o = run(&[

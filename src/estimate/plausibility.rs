@@ -17,9 +17,9 @@
 //!
 //! - **stances**: more than `max_recovered_share` of the strides are `recovered` — the four stance
 //!   conditions miss most mid-stances, so the thresholds do not fit the recording;
-//! - **flagged**: more than `max_flagged_share` of the strides that are not turns carry a flag (other than
-//!   the informative `recovered`) that leaves them out of the summary — the warning names the most common
-//!   flag and what it points to.
+//! - **flagged**: more than `max_flagged_share` of the strides that are not turns carry a flag that leaves
+//!   them out of the summary (not the informative `recovered`, nor `pdp-traj-disagree`, which has its own
+//!   warning) — the warning names the most common flag and what it points to.
 //!
 //! The checks use the strides with a walking vector of at least 0.1 m (as the trajectory FPA does) and
 //! need `min_strides` of them (the last two: of all strides, of the strides that are not turns). Each warning starts with `plausibility:`.
@@ -153,8 +153,7 @@ fn flag_cause(f: StrideFlag) -> &'static str {
         }
         StrideFlag::NoPdp => "no peak deceleration in the late swing (short or very slow strides)",
         StrideFlag::NoDisplacement => "the foot hardly moves between mid-stances (standing, stepping in place)",
-        StrideFlag::PdpTrajDisagree => "the two methods disagree (see the foot frame)",
-        StrideFlag::Recovered | StrideFlag::Turning => "",
+        StrideFlag::PdpTrajDisagree | StrideFlag::Recovered | StrideFlag::Turning => "",
     }
 }
 
@@ -183,8 +182,10 @@ fn stance_and_flag_checks(e: &Estimate, params: &Params) -> Vec<String> {
             st.acc_var_max
         ));
     }
-    // Turns are a walk's own shape, not a fault: turning strides are not counted at all.
-    let faulty = |f: &StrideFlag| !matches!(f, StrideFlag::Recovered | StrideFlag::Turning);
+    // Turns are a walk's own shape, not a fault: turning strides are not counted at all. A disagreement of
+    // the two methods has its own warning above (with its cause, the foot frame): not counted again here.
+    let faulty =
+        |f: &StrideFlag| !matches!(f, StrideFlag::Recovered | StrideFlag::Turning | StrideFlag::PdpTrajDisagree);
     // The first and last strides start or end in the standing before and after the walk (long, no
     // displacement): a trial's own shape too, not counted.
     let walking: Vec<_> = e

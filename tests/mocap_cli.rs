@@ -284,11 +284,20 @@ fn cli_writes_a_tidy_csv_and_never_overwrites_without_force() {
 
 /// The bundled simulated session's walking trial (Qualisys TSV, unsided thesis markers HEE/FM1/FM5) against the
 /// simulator's ground truth per stride (`truth/NW.csv`: heel-to-heel FPA at the first mid-stance).
+/// The same for P02 (left foot) and P03, whose trials are C3D files with integer storage.
 #[test]
 fn qtm_trial_of_the_sample_session_against_the_simulated_truth() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions/P01");
-    let rec = mocap::read(&root.join("nw.tsv"), true, None, "mm").unwrap();
-    let feet = mocap::analyze(&rec, Some(Side::Right), Some("HEE"), None, None, &Params::default()).unwrap();
+    for (p, file, side) in
+        [("P01", "nw.tsv", Side::Right), ("P02", "nw.c3d", Side::Left), ("P03", "nw.c3d", Side::Right)]
+    {
+        sample_trial_against_truth(p, file, side);
+    }
+}
+
+fn sample_trial_against_truth(participant: &str, file: &str, side: Side) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions").join(participant);
+    let rec = mocap::read(&root.join(file), true, None, "mm").unwrap();
+    let feet = mocap::analyze(&rec, Some(side), Some("HEE"), None, None, &Params::default()).unwrap();
     assert_eq!(feet[0].markers.described, "heel HEE → midpoint of FM1 and FM5");
     assert_eq!(feet[0].belt_mps, None, "an overground walkway with turns is no treadmill");
     let truth = std::fs::read_to_string(root.join("truth/NW.csv")).unwrap();
@@ -306,14 +315,55 @@ fn qtm_trial_of_the_sample_session_against_the_simulated_truth() {
         errs.push(st.fpa_deg.unwrap() - r[3].parse::<f64>().unwrap());
     }
     let (mean, sd, n) = fpalab::export::stride_table::mean_sd(errs.iter().copied()).unwrap();
-    println!("{n} straight strides: fpalab mocap − truth mean {mean:.2}°, SD {sd:.2}°");
+    println!("{participant} {file}: {n} straight strides: fpalab mocap − truth mean {mean:.2}°, SD {sd:.2}°");
     // The sample cohort has the simulator's realistic marker errors: marker placement (a few mm) turns the
     // heel → FM1/FM5-midpoint vector by a constant angle for the trial (seen: +1.9°; `validate` corrects part of
     // it with the static trial's FMM marker, which a mocap file alone does not have), noise 0.5 mm adds a little
     // scatter (seen SD 0.08°). Bounds: the bias of a few-mm placement over a ~19 cm foot vector (≤ 3°), the
     // scatter well below a degree.
-    assert!(n >= 10, "{n} strides matched");
-    assert!(mean.abs() < 3.0 && sd < 0.5, "mean {mean}, SD {sd}: {errs:?}");
+    assert!(n >= 10, "{participant}: {n} strides matched");
+    assert!(mean.abs() < 3.0 && sd < 0.5, "{participant}: mean {mean}, SD {sd}: {errs:?}");
+}
+
+/// `fpalab simulate --mocap-format` writes each participant's mocap in the listed format (cycled), the manifest
+/// names those files and `validate` reads them; a format it does not know is refused with the choices.
+#[test]
+fn simulate_writes_the_mocap_format_asked_for() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("c");
+    let bin = env!("CARGO_BIN_EXE_fpalab");
+    let run = |args: &[&str]| std::process::Command::new(bin).args(args).output().unwrap();
+    let o = run(&[
+        "simulate",
+        out.to_str().unwrap(),
+        "--participants",
+        "3",
+        "--protocol",
+        "short",
+        "--ten-minute",
+        "none",
+        "--mocap-format",
+        "c3d-float,qtm",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (p, ext) in [("P01", "c3d"), ("P02", "tsv"), ("P03", "c3d")] {
+        let d = out.join(p);
+        assert!(d.join(format!("nw.{ext}")).is_file() && d.join(format!("static.{ext}")).is_file(), "{p}");
+        let other = if ext == "c3d" { "tsv" } else { "c3d" };
+        assert!(!d.join(format!("nw.{other}")).exists(), "{p}");
+        let toml = std::fs::read_to_string(d.join("session.toml")).unwrap();
+        assert!(toml.contains(&format!("nw.{ext}")), "{p}: {toml}");
+    }
+    let head = std::fs::read(out.join("P01/nw.c3d")).unwrap();
+    assert!(fpalab::io::c3d::looks_like_c3d(&head));
+    let o = run(&["validate", out.to_str().unwrap(), "--out-dir", tmp.path().join("v").to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("9 trials synchronised"), "{text}");
+    let o = run(&["simulate", tmp.path().join("d").to_str().unwrap(), "--mocap-format", "trc"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("qtm | c3d-int | c3d-float") && e.contains("`trc`"), "{e}");
 }
 
 /// A marker CSV (gaitmap's two header rows, 100 Hz, mm) with gaitmap's names (`L_FCC` heel, `L_TOE`): both feet

@@ -5,7 +5,7 @@
 use fpalab::analysis;
 use fpalab::io::{self, Loaded};
 use fpalab::params::{CalibrationMode, Method, Params};
-use fpalab::simulate::{self, DvFrame, Protocol, SimConfig, SimErrors, TenMinute};
+use fpalab::simulate::{self, DotDialect, DvFrame, MocapFileFormat, Protocol, SimConfig, SimErrors, TenMinute};
 use std::path::Path;
 
 fn read_truth(path: &Path) -> Vec<(f64, f64, f64, bool, bool)> {
@@ -155,7 +155,8 @@ fn sample_config() -> SimConfig {
         errors: SimErrors::realistic(),
         ten_minute: TenMinute::First,
         dv_frame: DvFrame::Start,
-        dot_dialects: Default::default(),
+        dot_dialects: vec![DotDialect::App2021, DotDialect::Sdk, DotDialect::App2023],
+        mocap_formats: vec![MocapFileFormat::QtmTsv, MocapFileFormat::C3dInteger, MocapFileFormat::C3dInteger],
         ..Default::default()
     }
 }
@@ -164,7 +165,9 @@ fn sample_config() -> SimConfig {
 fn sample_sessions_regenerate_byte_identical_and_load() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample_sessions");
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
-    assert!(readme.contains("fpalab simulate sample_sessions --participants 3 --seed 1 --protocol thesis --errors realistic --ten-minute first"));
+    assert!(readme.contains(
+        "fpalab simulate sample_sessions --participants 3 --seed 1 --protocol thesis --errors realistic --ten-minute first \\\n  --dialect app2021,sdk,app2023 --mocap-format qtm,c3d-int,c3d-int"
+    ));
     let dir = tempfile::tempdir().unwrap();
     let cfg = sample_config();
     simulate::write_cohort(dir.path(), &cfg, false, &|| {}).unwrap();
@@ -176,7 +179,30 @@ fn sample_sessions_regenerate_byte_identical_and_load() {
         assert!(fresh == committed, "{} differs from a fresh simulation", rel.display());
         total += committed.len() as u64;
     }
-    assert!(total < 30_000_000, "sample_sessions is {total} bytes");
+    // Nothing else in the folder (a file left from an earlier layout, say a `.tsv` next to its `.c3d`), and
+    // the whole folder, README included, within the 30 MB the repository allows it.
+    fn walk(d: &Path, out: &mut Vec<(std::path::PathBuf, u64)>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else {
+                out.push((p.clone(), std::fs::metadata(&p).unwrap().len()));
+            }
+        }
+    }
+    let mut present = Vec::new();
+    walk(&root, &mut present);
+    let planned: std::collections::BTreeSet<_> = files.iter().map(|f| root.join(f)).collect();
+    for (p, _) in &present {
+        assert!(
+            planned.contains(p) || p == &root.join("README.md"),
+            "{} is not made by the README's command",
+            p.display()
+        );
+    }
+    let folder: u64 = present.iter().map(|(_, n)| n).sum();
+    assert!(folder >= total && folder < 30_000_000, "sample_sessions is {folder} bytes ({total} in its data files)");
     let Loaded::Cohort(c) = io::load_path(&root).unwrap() else { panic!("sample_sessions is not a cohort") };
     assert_eq!(c.sessions.len(), 3);
     assert!(c.sessions.iter().any(|s| s.side == fpalab::model::Side::Left));

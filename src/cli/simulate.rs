@@ -1,8 +1,8 @@
 //! `fpalab simulate OUT_DIR [--participants N] [--seed S] [--protocol thesis|short]
 //! [--errors realistic|none|FILE.toml] [--ten-minute all|first|none] [--dialect app2021|app2023|sdk[,…]]
-//! [--imu-rate-hz 60|120] [--long-trial-s S] [--force]`
+//! [--mocap-format qtm|c3d-int|c3d-float[,…]] [--imu-rate-hz 60|120] [--long-trial-s S] [--force]`
 
-use crate::simulate::{self, DotDialect, DvFrame, Protocol, SimConfig, SimErrors, TenMinute};
+use crate::simulate::{self, DotDialect, DvFrame, MocapFileFormat, Protocol, SimConfig, SimErrors, TenMinute};
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -34,6 +34,11 @@ pub struct Args {
     /// a comma-separated list is cycled over the participants (`app2021,app2023,sdk`).
     #[arg(long, default_value = "app2021", value_delimiter = ',')]
     pub dialect: Vec<DotDialect>,
+    /// Mocap file of every trial with markers: `qtm` (Qualisys TSV, mm with 3 decimals), `c3d-int` (C3D,
+    /// 16-bit integers times POINT:SCALE, about a third of the TSV's size) or `c3d-float` (C3D, 32-bit
+    /// floats); a comma-separated list is cycled over the participants (`qtm,c3d-int`).
+    #[arg(long, default_value = "qtm", value_delimiter = ',')]
+    pub mocap_format: Vec<MocapFileFormat>,
     /// The sync lift of every walking trial: clean (one 6 cm lift) | weak | shifts (weight shifts
     /// before it) | steps (small steps before it) | double (a weak and a second lift) | disturbed (a mix).
     #[arg(long, default_value = "clean")]
@@ -67,6 +72,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ten_minute: args.ten_minute,
         dv_frame: args.dv_frame,
         dot_dialects: args.dialect.clone(),
+        mocap_formats: args.mocap_format.clone(),
         variant: simulate::protocol::LabVariant {
             lift: args.lift,
             walkway_shift_m: match args.walkway_shift[..] {

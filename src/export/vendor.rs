@@ -304,6 +304,195 @@ pub fn qtm_tsv(header: &QtmHeader, rate_hz: f64, m: &MocapSim) -> String {
     s
 }
 
+/// Which file a simulated mocap trial is written as (`fpalab simulate --mocap-format`): the exports labs
+/// bring. Positions are the same; only the file layout and its number format differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MocapFileFormat {
+    /// Qualisys TSV (QTM 2022's 3D export, [`qtm_tsv`]): positions in mm with 3 decimals.
+    #[default]
+    QtmTsv,
+    /// C3D with integer storage ([`c3d`], [`C3dStorage::Integer`]), as Vicon Nexus writes it when asked for
+    /// integer files: 16-bit coordinates times `POINT:SCALE` (≈ 0.1–0.2 mm; about a third of the TSV's size).
+    C3dInteger,
+    /// C3D with float storage ([`C3dStorage::Float`]): 32-bit float coordinates in mm.
+    C3dFloat,
+}
+
+impl MocapFileFormat {
+    /// The name on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MocapFileFormat::QtmTsv => "qtm",
+            MocapFileFormat::C3dInteger => "c3d-int",
+            MocapFileFormat::C3dFloat => "c3d-float",
+        }
+    }
+    /// The file name extension, without the dot.
+    pub fn extension(self) -> &'static str {
+        match self {
+            MocapFileFormat::QtmTsv => "tsv",
+            MocapFileFormat::C3dInteger | MocapFileFormat::C3dFloat => "c3d",
+        }
+    }
+}
+
+impl std::str::FromStr for MocapFileFormat {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        match s.trim() {
+            "qtm" | "tsv" => Ok(MocapFileFormat::QtmTsv),
+            "c3d-int" | "c3d" => Ok(MocapFileFormat::C3dInteger),
+            "c3d-float" => Ok(MocapFileFormat::C3dFloat),
+            o => Err(format!("mocap format must be qtm | c3d-int | c3d-float, got `{o}`")),
+        }
+    }
+}
+
+/// How a C3D file stores its point coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum C3dStorage {
+    /// Signed 16-bit integers times `POINT:SCALE` (> 0). The scale is chosen from the data: the largest
+    /// |coordinate| in mm over 32 000, rounded up to 0.01 mm (at least 0.01 mm), so every coordinate fits.
+    Integer,
+    /// 32-bit floats in mm (`POINT:SCALE` < 0, its magnitude the scale the residuals are given in).
+    Float,
+}
+
+/// A C3D file (Intel processor format, the layout most writers use) holding `m`'s markers at `rate_hz`:
+/// the 512-byte header, a parameter section with the groups `POINT` (`USED`, `FRAMES`, `SCALE`, `RATE`,
+/// `DATA_START`, `LABELS`, `DESCRIPTIONS`, `UNITS` = `mm`), `ANALOG` (`USED` = 0), `TRIAL`
+/// (`ACTUAL_START_FIELD`, `ACTUAL_END_FIELD`, two 16-bit words each, for files of more than 65 535 frames,
+/// whose 16-bit header count saturates) and `MANUFACTURER`, then the frames from block `DATA_START`.
+/// Positions are `m`'s, in mm, lab frame; a missing marker is written with coordinates 0 and the residual
+/// word −1 (C3D's "invalid" flag); a present one with 6 cameras and a 0.5 mm residual. Frame 1 is at 0 s.
+pub fn c3d(rate_hz: f64, m: &MocapSim, storage: C3dStorage) -> Vec<u8> {
+    const BLOCK: usize = 512;
+    let n_points = m.names.len();
+    let n_frames = m.frames.len();
+    let max_abs = m.frames.iter().flatten().flatten().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    let scale: f32 = match storage {
+        C3dStorage::Integer => ((max_abs / 32_000.0 * 100.0).ceil() / 100.0).max(0.01) as f32,
+        C3dStorage::Float => -0.1,
+    };
+    let w16 = |v: u16| v.to_le_bytes();
+    let f32b = |v: f32| v.to_le_bytes();
+    // One parameter entry: name, group id, offset to the next entry, type, dimensions, data, description.
+    fn param(gid: i8, name: &str, ty: i8, dims: &[usize], data: &[u8], desc: &str) -> Vec<u8> {
+        let mut rest = vec![ty as u8, dims.len() as u8];
+        rest.extend(dims.iter().map(|&d| d as u8));
+        rest.extend_from_slice(data);
+        rest.push(desc.len() as u8);
+        rest.extend_from_slice(desc.as_bytes());
+        let mut e = vec![name.len() as u8, gid as u8];
+        e.extend_from_slice(name.as_bytes());
+        e.extend_from_slice(&((rest.len() + 2) as u16).to_le_bytes());
+        e.extend(rest);
+        e
+    }
+    fn group(gid: i8, name: &str, desc: &str) -> Vec<u8> {
+        let mut e = vec![name.len() as u8, (-gid) as u8];
+        e.extend_from_slice(name.as_bytes());
+        e.extend_from_slice(&((desc.len() + 3) as u16).to_le_bytes());
+        e.push(desc.len() as u8);
+        e.extend_from_slice(desc.as_bytes());
+        e
+    }
+    fn strings(items: &[String]) -> (usize, Vec<u8>) {
+        let len = items.iter().map(|s| s.len()).max().unwrap_or(0).clamp(4, 32);
+        let mut b = Vec::with_capacity(len * items.len());
+        for s in items {
+            let mut t: Vec<u8> = s.bytes().take(len).collect();
+            t.resize(len, b' ');
+            b.extend(t);
+        }
+        (len, b)
+    }
+    let frames16 = n_frames.min(65_535) as u16;
+    let i16w = |v: i16| v.to_le_bytes();
+    let mut ps = vec![1u8, 0x50, 0, 84];
+    ps.extend(group(1, "POINT", "3-D point parameters"));
+    ps.extend(param(1, "USED", 2, &[], &w16(n_points as u16), "number of points stored"));
+    ps.extend(param(1, "FRAMES", 2, &[], &w16(frames16), "number of frames"));
+    ps.extend(param(1, "SCALE", 4, &[], &f32b(scale), "3-D scale factor"));
+    ps.extend(param(1, "RATE", 4, &[], &f32b(rate_hz as f32), "frame rate, Hz"));
+    let data_start_at = ps.len() + 2 + "DATA_START".len() + 2 + 2;
+    ps.extend(param(1, "DATA_START", 2, &[], &w16(0), "first data block"));
+    let (ll, lb) = strings(&m.names);
+    ps.extend(param(1, "LABELS", -1, &[ll, n_points], &lb, "point labels"));
+    let descs: Vec<String> = m.names.iter().map(|n| format!("{n} marker")).collect();
+    let (dl, db) = strings(&descs);
+    ps.extend(param(1, "DESCRIPTIONS", -1, &[dl, n_points], &db, "point descriptions"));
+    ps.extend(param(1, "UNITS", -1, &[2], b"mm", "units of the coordinates"));
+    ps.extend(group(2, "ANALOG", "analog parameters"));
+    ps.extend(param(2, "USED", 2, &[], &w16(0), "number of analog channels"));
+    ps.extend(param(2, "RATE", 4, &[], &f32b(rate_hz as f32), "analog rate, Hz"));
+    ps.extend(group(3, "TRIAL", "trial parameters"));
+    ps.extend(param(3, "ACTUAL_START_FIELD", 2, &[2], &[w16(1), w16(0)].concat(), "first frame (low, high word)"));
+    let end = [w16((n_frames & 0xffff) as u16), w16((n_frames >> 16) as u16)].concat();
+    ps.extend(param(3, "ACTUAL_END_FIELD", 2, &[2], &end, "last frame (low, high word)"));
+    ps.extend(group(4, "MANUFACTURER", "the program that wrote the file"));
+    ps.extend(param(4, "COMPANY", -1, &[6], b"fpalab", ""));
+    let sw = format!("fpalab {} simulate", env!("CARGO_PKG_VERSION"));
+    let last_offset_at = ps.len() + 2 + "SOFTWARE".len();
+    ps.extend(param(4, "SOFTWARE", -1, &[sw.len()], sw.as_bytes(), ""));
+    // The last entry's offset is 0: the end of the parameters.
+    ps[last_offset_at..last_offset_at + 2].copy_from_slice(&[0, 0]);
+    let blocks = ps.len().div_ceil(BLOCK);
+    ps[2] = blocks as u8;
+    ps.resize(blocks * BLOCK, 0);
+    let data_start = 2 + blocks;
+    ps[data_start_at..data_start_at + 2].copy_from_slice(&w16(data_start as u16));
+
+    let mut h = vec![0u8; BLOCK];
+    h[0] = 2;
+    h[1] = 0x50;
+    h[2..4].copy_from_slice(&w16(n_points as u16));
+    h[6..8].copy_from_slice(&w16(1));
+    h[8..10].copy_from_slice(&w16(frames16));
+    h[10..12].copy_from_slice(&w16(10));
+    h[12..16].copy_from_slice(&f32b(scale));
+    h[16..18].copy_from_slice(&w16(data_start as u16));
+    h[20..24].copy_from_slice(&f32b(rate_hz as f32));
+
+    // Residual word: cameras in the high byte (6 of them, bits 0–5, so the word stays positive), the
+    // residual over |scale| in the low byte.
+    let s_abs = scale.abs() as f64;
+    let valid_word = ((0x3f_u16) << 8) | ((0.5 / s_abs).round().clamp(1.0, 255.0) as u16);
+    let word_bytes = match storage {
+        C3dStorage::Integer => 8,
+        C3dStorage::Float => 16,
+    };
+    let mut d = Vec::with_capacity((n_frames * n_points * word_bytes).div_ceil(BLOCK) * BLOCK);
+    for f in &m.frames {
+        for p in f {
+            match (storage, p) {
+                (C3dStorage::Integer, Some(v)) => {
+                    for c in v {
+                        d.extend(i16w((c / s_abs).round().clamp(-32_767.0, 32_767.0) as i16));
+                    }
+                    d.extend(w16(valid_word));
+                }
+                (C3dStorage::Integer, None) => {
+                    d.extend([0u8; 6]);
+                    d.extend(i16w(-1));
+                }
+                (C3dStorage::Float, Some(v)) => {
+                    for c in v {
+                        d.extend(f32b(*c as f32));
+                    }
+                    d.extend(f32b(valid_word as f32));
+                }
+                (C3dStorage::Float, None) => {
+                    d.extend([0u8; 12]);
+                    d.extend(f32b(-1.0));
+                }
+            }
+        }
+    }
+    d.resize(d.len().div_ceil(BLOCK) * BLOCK, 0);
+    [h, ps, d].concat()
+}
+
 /// One `[[trial]]` of a manifest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ManifestTrial {

@@ -651,7 +651,12 @@ pub fn parse_with(path: &Path, bytes: &[u8], opts: &C3dOptions) -> Result<MocapR
             format: FORMAT.into(),
             dialect: vec![
                 format!("processor {}", proc.name()),
-                if float { "float storage".into() } else { format!("integer storage (scale {sc})") },
+                if float {
+                    "float storage".into()
+                } else {
+                    // The scale is a 32-bit float in the file: shown with the digits that read back to it.
+                    format!("integer storage (scale {})", sc as f32)
+                },
                 units_note,
             ],
         },

@@ -21,8 +21,8 @@ pub use errors::SimErrors;
 pub use protocol::Protocol;
 
 use crate::error::{Error, Result};
-pub use crate::export::vendor::DotDialect;
 use crate::export::vendor::{self, DotHeader, Manifest, ManifestTrial, QtmHeader};
+pub use crate::export::vendor::{DotDialect, MocapFileFormat};
 use crate::model::Condition;
 use protocol::{Participant, TrialKind, TrialPlan};
 use rayon::prelude::*;
@@ -85,6 +85,9 @@ pub struct SimConfig {
     pub dv_frame: DvFrame,
     /// Which program "wrote" the DOT CSVs: participant `i` gets `dot_dialects[i % len]` (empty = app 2021).
     pub dot_dialects: Vec<DotDialect>,
+    /// Which file the mocap trials are written as: participant `i` gets `mocap_formats[i % len]` (empty =
+    /// Qualisys TSV).
+    pub mocap_formats: Vec<MocapFileFormat>,
     /// The sync lift and where the walkway lies ([`protocol::LabVariant`]; default: the thesis-like lab).
     pub variant: protocol::LabVariant,
     /// Write the walkway limits as `[lab]` into every manifest (default). Without them, `validate`
@@ -109,6 +112,7 @@ impl Default for SimConfig {
             ten_minute: TenMinute::All,
             dv_frame: DvFrame::Start,
             dot_dialects: vec![DotDialect::App2021],
+            mocap_formats: vec![MocapFileFormat::QtmTsv],
             variant: protocol::LabVariant::default(),
             lab_in_manifest: true,
             imu_rate_hz: 60,
@@ -124,6 +128,14 @@ impl SimConfig {
             DotDialect::App2021
         } else {
             self.dot_dialects[index % self.dot_dialects.len()]
+        }
+    }
+    /// The mocap file format of participant `index` (0-based).
+    pub fn mocap_format(&self, index: usize) -> MocapFileFormat {
+        if self.mocap_formats.is_empty() {
+            MocapFileFormat::QtmTsv
+        } else {
+            self.mocap_formats[index % self.mocap_formats.len()]
         }
     }
     fn has_ten_minute(&self, index: usize) -> bool {
@@ -215,7 +227,7 @@ pub fn simulate_participant(cfg: &SimConfig, index: usize) -> SessionSim {
             mount_yaw_start_deg: (drift_rate * session_t).to_degrees(),
             mount_yaw_end_deg: (drift_rate * (session_t + t_end)).to_degrees(),
             imu_file: format!("{stem}.csv"),
-            mocap_file: has_mocap.then(|| format!("{stem}.tsv")),
+            mocap_file: has_mocap.then(|| format!("{stem}.{}", cfg.mocap_format(index).extension())),
             sync_offset_s: if has_mocap { offset } else { 0.0 },
             plan,
             imu,
@@ -227,7 +239,7 @@ pub fn simulate_participant(cfg: &SimConfig, index: usize) -> SessionSim {
 }
 
 /// The files of one session, as (path relative to the cohort root, content).
-pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> {
+pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, Vec<u8>)> {
     let p = &s.participant;
     let dir = PathBuf::from(&p.id);
     let mut out = Vec::new();
@@ -241,7 +253,10 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
             start_time: format!("2023-03-{day:02}_10:{minute:02}:13_{:03} GMT+1", (p.index * 37 + k * 11) % 1000),
             output_rate_hz: cfg.imu_rate_hz,
         };
-        out.push((dir.join(&t.imu_file), vendor::dot_csv_dialect(cfg.dot_dialect(p.index), &header, &t.imu.rows)));
+        out.push((
+            dir.join(&t.imu_file),
+            vendor::dot_csv_dialect(cfg.dot_dialect(p.index), &header, &t.imu.rows).into(),
+        ));
         if let (Some(m), Some(f)) = (&t.mocap, &t.mocap_file) {
             // QTM's time stamp: the moment of its first frame (IMU start − offset).
             let secs = 36_000.0 + k as f64 * 240.0 + 13.0 - t.sync_offset_s;
@@ -250,7 +265,12 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
                 time_stamp_s: secs,
                 cameras: 12,
             };
-            out.push((dir.join(f), vendor::qtm_tsv(&qh, sensor::MOCAP_RATE_HZ, m)));
+            let bytes = match cfg.mocap_format(p.index) {
+                MocapFileFormat::QtmTsv => vendor::qtm_tsv(&qh, sensor::MOCAP_RATE_HZ, m).into(),
+                MocapFileFormat::C3dInteger => vendor::c3d(sensor::MOCAP_RATE_HZ, m, vendor::C3dStorage::Integer),
+                MocapFileFormat::C3dFloat => vendor::c3d(sensor::MOCAP_RATE_HZ, m, vendor::C3dStorage::Float),
+            };
+            out.push((dir.join(f), bytes));
         }
         match t.plan.kind {
             TrialKind::Static => static_mocap = t.mocap_file.clone(),
@@ -262,7 +282,7 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
                     imu: t.imu_file.clone(),
                     mocap: t.mocap_file.clone(),
                 });
-                out.push((dir.join("truth").join(format!("{}.csv", t.plan.name)), truth_csv(cfg, t)));
+                out.push((dir.join("truth").join(format!("{}.csv", t.plan.name)), truth_csv(cfg, t).into()));
             }
         }
     }
@@ -286,8 +306,8 @@ pub fn session_files(cfg: &SimConfig, s: &SessionSim) -> Vec<(PathBuf, String)> 
             cfg.protocol.as_str()
         )],
     };
-    out.push((dir.join("session.toml"), vendor::session_toml(&manifest)));
-    out.push((dir.join("truth").join("mount.toml"), mount_toml(cfg, s)));
+    out.push((dir.join("session.toml"), vendor::session_toml(&manifest).into()));
+    out.push((dir.join("truth").join("mount.toml"), mount_toml(cfg, s).into()));
     out
 }
 
@@ -456,7 +476,7 @@ pub fn planned_files(cfg: &SimConfig) -> Vec<PathBuf> {
         for t in &trials {
             v.push(d.join(format!("{t}.csv")));
             if *t != "dynamic" {
-                v.push(d.join(format!("{t}.tsv")));
+                v.push(d.join(format!("{t}.{}", cfg.mocap_format(i).extension())));
             }
         }
         for t in ["NW", "TI", "TO"].iter().chain(cfg.has_ten_minute(i).then_some(&"10MIN")) {
@@ -518,7 +538,7 @@ pub fn write_cohort(
                     std::fs::create_dir_all(parent)
                         .map_err(|e| Error::file(parent, format!("cannot create folder: {e}")))?;
                 }
-                crate::export::write_file(&path, content.as_bytes(), force)?;
+                crate::export::write_file(&path, &content, force)?;
                 sum.files += 1;
                 sum.bytes += content.len() as u64;
             }
@@ -611,9 +631,9 @@ mod tests {
         };
         assert!((t.imu.n_generated as f64 / n_60 as f64 - 2.0).abs() < 0.01, "{} vs {n_60}", t.imu.n_generated);
         let files = session_files(&cfg, &s);
-        let (path, text) = files.iter().find(|(p, _)| p.extension().is_some_and(|e| e == "csv")).unwrap();
-        assert!(text.contains("OutputRate:,120Hz"), "{}", path.display());
-        let rec = crate::io::dot::parse(path, text.as_bytes()).unwrap();
+        let (path, bytes) = files.iter().find(|(p, _)| p.extension().is_some_and(|e| e == "csv")).unwrap();
+        assert!(String::from_utf8_lossy(bytes).contains("OutputRate:,120Hz"), "{}", path.display());
+        let rec = crate::io::dot::parse(path, bytes).unwrap();
         assert_eq!(rec.stated_rate_hz, Some(120.0));
         assert!((rec.sample_rate_hz - 120.0).abs() < 0.01, "{}", rec.sample_rate_hz);
         let mem = to_recording(&t.imu);

@@ -434,22 +434,29 @@ pub fn analyze_trial(
     data: &CalibrationData,
     params: &Params,
 ) -> Result<TrialAnalysis> {
-    analyze_trial_read(session, trial, data, params, read_session_imu(session, &trial.imu))
+    analyze_trial_read(session, trial, data, params, read_session_imu(session, &trial.imu), true)
 }
 
 /// [`analyze_trial`] with the trial's IMU file already read (`recording`: [`read_session_imu`] of
-/// `trial.imu`; `fpalab analyze` reads it while it reads the calibration trials).
+/// `trial.imu`; `fpalab analyze` reads it while it reads the calibration trials). `traces`: keep the
+/// estimate's per-sample traces (else `estimate.traces` is empty, [`estimate::estimate_strides`]; the
+/// strides are the same to the bit).
 pub fn analyze_trial_read(
     session: &Session,
     trial: &TrialSpec,
     data: &CalibrationData,
     params: &Params,
     recording: Result<ImuRecording>,
+    traces: bool,
 ) -> Result<TrialAnalysis> {
     let TrialInputs { recording, signals, sensor_to_foot: cal, params, mut warnings, .. } =
         trial_inputs_read(session, data, params, recording)?;
     let params = &params;
-    let estimate = estimate::run(&signals, &cal, session.side, params)?;
+    let estimate = if traces {
+        estimate::run(&signals, &cal, session.side, params)?
+    } else {
+        estimate::run_strides(&signals, &cal, session.side, params)?
+    };
     warnings.extend(estimate::plausibility::check(&estimate, params));
     Ok(TrialAnalysis {
         participant: session.participant.clone(),

@@ -1,11 +1,13 @@
 //! Every number the estimator gives on the sample cohort's P01, to the last bit: a speed change must not
 //! move any FPA (issue 16). For each trial of `sample_sessions/P01` (TO, TI, NW and the 10-minute trial,
-//! the longest) with the optical calibration, under the thesis
+//! which `estimate_into` splits over two threads) with the optical calibration, under the thesis
 //! parameters (`heijs2023`) and under `fpalab` (corrected PDP, turn flags), a 64-bit FNV-1a digest of the
 //! bits of every stride field (FPAs, PDP sample and acceleration, end point, length, heading, times,
-//! flags), the mid-stances, every per-sample trace with its offsets and the trial's warnings.
+//! flags), the mid-stances, every per-sample trace with its offsets and the trial's warnings, computed
+//! on a rayon pool (two threads); and the same strides without the traces, on one thread (`fpalab
+//! analyze` drops the traces the same way, `analysis::analyze_trial_read`).
 //!
-//! The digests were computed on main 33e23aa. A change that is meant to
+//! The digests were computed on main 33e23aa, before the two-thread estimator. A change that is meant to
 //! move the figures (an accuracy change, a new sample cohort) updates them: the failure message prints
 //! the new ones; say in the commit why they moved.
 
@@ -121,13 +123,23 @@ fn p01_estimates_are_unchanged_to_the_bit() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let s = fpalab::io::manifest::load_session(&root.join("sample_sessions/P01/session.toml")).unwrap();
     let data = analysis::load_calibration_data(&s).unwrap();
+    // On a rayon pool's thread, as `fpalab analyze` and `validate` run it: the 10-minute trial's strides
+    // are computed in two halves on two threads. Then, outside any pool (one thread, as the workbench's
+    // UI runs it), what `fpalab analyze` runs: the strides without the traces.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     let mut got = Vec::new();
     for name in ["heijs2023", "fpalab"] {
         let mut p: Params = fpalab::params::preset(name).unwrap();
         p.calibration = CalibrationMode::Optical;
         for t in &s.trials {
-            let a = analysis::analyze_trial(&s, t, &data, &p).unwrap();
+            let a = pool.install(|| analysis::analyze_trial(&s, t, &data, &p)).unwrap();
             let (ds, dr) = digests(&a.estimate, &a.warnings);
+            assert!(rayon::current_thread_index().is_none());
+            let rec = analysis::read_session_imu(&s, &t.imu);
+            let b = analysis::analyze_trial_read(&s, t, &data, &p, rec, false).unwrap();
+            assert_eq!(digests(&b.estimate, &b.warnings).0, ds, "{name} {}: strides without traces", t.name);
+            assert_eq!((b.warnings, b.estimate.stance), (a.warnings, a.estimate.stance), "{name} {}", t.name);
+            assert!(b.estimate.traces.offsets.is_empty() && b.estimate.traces.pos_f_m.is_empty());
             got.push((name, t.name.clone(), a.estimate.strides.len(), ds, dr));
         }
     }
@@ -135,6 +147,8 @@ fn p01_estimates_are_unchanged_to_the_bit() {
         .iter()
         .map(|(p, t, n, ds, dr)| format!("    (\"{p}\", \"{t}\", {n}, 0x{ds:016x}, 0x{dr:016x}),\n"))
         .collect();
+    // The two-thread path must be taken by at least one trial, or this test does not guard it.
+    assert!(got.iter().any(|g| g.2 >= 64), "no trial with ≥ 64 strides:\n{listing}");
     let want: Vec<(String, String, usize, u64, u64)> =
         GOLDEN.iter().map(|&(p, t, n, ds, dr)| (p.to_string(), t.to_string(), n, ds, dr)).collect();
     let got: Vec<(String, String, usize, u64, u64)> =

@@ -179,10 +179,9 @@ pub fn analyze_sessions(
             let data = data.with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
             let mut out = Vec::new();
             for t in selected {
-                let a = match first.take() {
-                    Some(rec) => analysis::analyze_trial_read(&s, t, &data, params, rec),
-                    None => analysis::analyze_trial(&s, t, &data, params),
-                };
+                // `analyze` prints and writes the strides, not the per-sample traces.
+                let rec = first.take().unwrap_or_else(|| analysis::read_session_imu(&s, &t.imu));
+                let a = analysis::analyze_trial_read(&s, t, &data, params, rec, false);
                 out.push(a.with_context(|| format!("{} trial {}", s.participant, t.name))?);
             }
             if let Some(b) = &bar {
@@ -291,5 +290,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             }
         }
     }
+    // The process exits next (`main`): the analyses' buffers (tens of MB on a long trial) are left to
+    // the exit instead of being freed one by one.
+    std::mem::forget(trials);
     Ok(())
 }

@@ -18,8 +18,8 @@ mod pipeline;
 pub mod plausibility;
 pub mod turns;
 pub use pipeline::{
-    compute_stride, duration_flag, duration_flag_at, early_pdp, early_pdp_needs, estimate, estimate_into, PdpPoint,
-    StridePair, StrideSetup,
+    compute_stride, duration_flag, duration_flag_at, early_pdp, early_pdp_needs, estimate, estimate_into,
+    estimate_strides, PdpPoint, StridePair, StrideSetup,
 };
 
 /// Why a stride is suspicious. Flagged strides stay in the output; `flags` says why.
@@ -155,6 +155,29 @@ impl Traces {
         self.pos_f_m.clear();
     }
 
+    /// Reserve room for `samples` more samples in every trace and `strides` more strides.
+    pub fn reserve(&mut self, samples: usize, strides: usize) {
+        self.offsets.reserve(strides + 1);
+        self.free_acc_f_mps2.reserve(samples);
+        self.free_acc_smooth_f_mps2.reserve(samples);
+        self.vel_raw_f_mps.reserve(samples);
+        self.vel_f_mps.reserve(samples);
+        self.pos_f_m.reserve(samples);
+    }
+
+    /// Add the strides of `other` (traces of the strides that follow this one's, with offsets from 0)
+    /// after this one's.
+    pub fn append_after(&mut self, other: &Traces) {
+        let base = self.free_acc_f_mps2.len();
+        debug_assert_eq!(self.offsets.last().copied(), Some(base));
+        self.offsets.extend(other.offsets.iter().skip(1).map(|o| base + o));
+        self.free_acc_f_mps2.extend_from_slice(&other.free_acc_f_mps2);
+        self.free_acc_smooth_f_mps2.extend_from_slice(&other.free_acc_smooth_f_mps2);
+        self.vel_raw_f_mps.extend_from_slice(&other.vel_raw_f_mps);
+        self.vel_f_mps.extend_from_slice(&other.vel_f_mps);
+        self.pos_f_m.extend_from_slice(&other.pos_f_m);
+    }
+
     /// Stride `k`'s traces (sample `i` of the slice is recording sample `stride.start + i`).
     pub fn stride(&self, k: usize) -> Option<StrideTrace<'_>> {
         let (a, b) = (*self.offsets.get(k)?, *self.offsets.get(k + 1)?);
@@ -177,6 +200,7 @@ pub struct Estimate {
     pub time_s: Vec<f64>,
     pub stance: StanceDetection,
     pub strides: Vec<Stride>,
+    /// Every stride's per-sample traces; empty from [`estimate_strides`] and [`run_strides`].
     pub traces: Traces,
     /// Sensor-to-foot rotation used.
     pub sensor_to_foot: SensorToFoot,
@@ -189,6 +213,10 @@ pub struct Estimate {
 pub struct Scratch {
     hann: crate::signal::window::HannScratch,
     durations: Vec<f64>,
+    /// The second half of the strides and their traces, computed on a second thread.
+    hann2: crate::signal::window::HannScratch,
+    traces2: Traces,
+    strides2: Vec<Stride>,
 }
 
 impl Estimate {
@@ -219,6 +247,16 @@ pub struct EstimateInput<'a> {
 /// Convenience: estimate with the arguments spelled out.
 pub fn run(signals: &InertialSignals, sensor_to_foot: &SensorToFoot, side: Side, params: &Params) -> Result<Estimate> {
     estimate(EstimateInput { signals, sensor_to_foot, side, params })
+}
+
+/// As [`run`], without the per-sample traces ([`estimate_strides`]).
+pub fn run_strides(
+    signals: &InertialSignals,
+    sensor_to_foot: &SensorToFoot,
+    side: Side,
+    params: &Params,
+) -> Result<Estimate> {
+    estimate_strides(EstimateInput { signals, sensor_to_foot, side, params })
 }
 
 /// Time lost to gaps between samples `a` and `b` (a stride's first and last sample) while the foot moved,

@@ -20,9 +20,24 @@ pub fn estimate(input: EstimateInput<'_>) -> Result<Estimate> {
     Ok(out)
 }
 
+/// As [`estimate`], without the per-sample traces: [`Estimate::traces`] is left empty, everything else
+/// is the same to the bit. What `fpalab analyze` needs, without the fresh memory the traces take
+/// (120 bytes a sample).
+pub fn estimate_strides(input: EstimateInput<'_>) -> Result<Estimate> {
+    let mut out = Estimate::empty();
+    estimate_impl(input, &mut out, false)?;
+    Ok(out)
+}
+
 /// As [`estimate`], reusing `out`'s buffers (no allocation once warm): what the GUI calls on every
 /// parameter change.
 pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()> {
+    estimate_impl(input, out, true)
+}
+
+/// [`estimate_into`]; `keep_traces`: keep every stride's traces (else each stride's are dropped once it
+/// is computed, and [`Estimate::traces`] is left empty).
+fn estimate_impl(input: EstimateInput<'_>, out: &mut Estimate, keep_traces: bool) -> Result<()> {
     let EstimateInput { signals: sig, sensor_to_foot, side, params } = input;
     params.validate()?;
     let n = sig.len();
@@ -38,6 +53,9 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     let rate = sig.rate_hz;
     let setup = StrideSetup::new(rate, sensor_to_foot, side, params);
     let counts = setup.counts;
+    let pdp_options = setup.pdp_options(params);
+    // The corrected PDP works on the traces of every stride.
+    let keep = keep_traces || pdp_options.is_some();
     let mut det = std::mem::take(&mut out.stance);
     stance::detect_into(&sig.acc_s_mps2, &sig.gyr_s_radps, &sig.valid, rate, params, &mut det);
 
@@ -54,32 +72,84 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
         stances.first().map(|s| setup.heading_rad(sig, s.mid.max(s.end.saturating_sub(counts.max_stance_lead))));
     let mut durations = std::mem::take(&mut scratch.durations);
     durations.clear();
+    // Every stride's traces hold its samples `a..=b`: reserve them all at once (no growth copies).
+    let mut trace_len = 0;
     durations.extend(stances.windows(2).map(|w| {
         let (a, b) = setup.span(&w[0], &w[1]);
+        trace_len += b + 1 - a;
         sig.time_s[b] - sig.time_s[a]
     }));
-    for (k, w) in stances.windows(2).enumerate() {
-        let mut stride = compute_stride(
-            sig,
-            &sig.gaps,
-            &setup,
-            params,
-            StridePair { k, s0: &w[0], s1: &w[1], psi_first_rad: psi_first.unwrap_or(0.0) },
-            &|i| det.in_stance(i),
-            &mut tr,
-            &mut scratch.hann,
+    if keep {
+        tr.reserve(trace_len, n_strides);
+    }
+    let in_stance = |i: usize| det.in_stance(i);
+    let run_strides = |ks: std::ops::Range<usize>,
+                       tr: &mut super::Traces,
+                       hann: &mut crate::signal::window::HannScratch,
+                       strides: &mut Vec<Stride>| {
+        for k in ks {
+            let mut stride = compute_stride(
+                sig,
+                &sig.gaps,
+                &setup,
+                params,
+                StridePair { k, s0: &stances[k], s1: &stances[k + 1], psi_first_rad: psi_first.unwrap_or(0.0) },
+                &in_stance,
+                tr,
+                hann,
+            );
+            stride.flags.extend(duration_flag(&durations, k, params.stance.stride_duration_ratio));
+            stride.flags.sort();
+            stride.flags.dedup();
+            strides.push(stride);
+            if keep {
+                tr.offsets.push(tr.free_acc_f_mps2.len());
+            } else {
+                tr.clear();
+            }
+        }
+    };
+    if n_strides >= PARALLEL_MIN_STRIDES && rayon::current_thread_index().is_some() {
+        // Two halves on two threads: every stride depends on its own samples only, so the strides and
+        // their traces are the same to the bit as one after the other. The second half goes to buffers
+        // of its own (kept in `scratch`), then to the end of the first's. Only on a thread of a rayon
+        // pool (`analyze`, `validate`): a thread outside one (the workbench's UI) never waits for a pool.
+        let half = n_strides / 2;
+        let mut tr2 = std::mem::take(&mut scratch.traces2);
+        let mut strides2 = std::mem::take(&mut scratch.strides2);
+        let mut hann2 = std::mem::take(&mut scratch.hann2);
+        tr2.clear();
+        tr2.offsets.push(0);
+        strides2.clear();
+        strides2.reserve(n_strides - half);
+        rayon::join(
+            || run_strides(0..half, &mut tr, &mut scratch.hann, &mut strides),
+            || {
+                if keep {
+                    let len2: usize = (half..n_strides).map(|k| tr_span(&setup, &stances[k], &stances[k + 1])).sum();
+                    tr2.reserve(len2, n_strides - half);
+                }
+                run_strides(half..n_strides, &mut tr2, &mut hann2, &mut strides2)
+            },
         );
-        stride.flags.extend(duration_flag(&durations, k, params.stance.stride_duration_ratio));
-        stride.flags.sort();
-        stride.flags.dedup();
-        strides.push(stride);
-        tr.offsets.push(tr.free_acc_f_mps2.len());
+        if keep {
+            tr.append_after(&tr2);
+        }
+        strides.append(&mut strides2);
+        scratch.traces2 = tr2;
+        scratch.strides2 = strides2;
+        scratch.hann2 = hann2;
+    } else {
+        run_strides(0..n_strides, &mut tr, &mut scratch.hann, &mut strides);
     }
     scratch.durations = durations;
     // fpalab's additions to the thesis (each off in the thesis parameter set): the corrected PDP and
     // the published search window, turn flags, step-to-step smoothing.
-    if let Some(opts) = setup.pdp_options(params) {
+    if let Some(opts) = pdp_options {
         super::pdp_corrected::apply(sig, &det, &mut strides, &mut tr, setup.sgn, &opts);
+    }
+    if !keep_traces {
+        tr.clear();
     }
     if params.turns.detect {
         super::turns::flag(sig, &setup.foot_x_in_s, &mut strides, params);
@@ -95,6 +165,16 @@ pub fn estimate_into(input: EstimateInput<'_>, out: &mut Estimate) -> Result<()>
     out.scratch = scratch;
     out.sensor_to_foot = sensor_to_foot.clone();
     Ok(())
+}
+
+/// Below this many strides [`estimate_into`] computes them on one thread (a second costs more than it
+/// saves on a short trial). Above, on two, when it runs on a rayon pool's thread.
+const PARALLEL_MIN_STRIDES: usize = 64;
+
+/// The number of samples of the stride between stances `s0` and `s1` (its traces' length).
+fn tr_span(setup: &StrideSetup, s0: &Stance, s1: &Stance) -> usize {
+    let (a, b) = setup.span(s0, s1);
+    b + 1 - a
 }
 
 /// What every stride of a run shares: the rate-dependent sample counts, the calibration's foot axes,

@@ -162,7 +162,47 @@ pub fn from_recording(rec: &ImuRecording) -> Result<InertialSignals> {
         return Err(Error::CannotEstimate(format!("{}: no valid sample rate", rec.source.path.display())));
     }
     let dt = 1.0 / rate;
-    let (acc, gyr, increments) = match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
+    // Fresh memory for every vector (page faults) is most of the cost: on a long recording, on a rayon
+    // pool's thread (`analyze`, `validate`; not the workbench's UI), the specific force and angular rate
+    // are made on one thread while the orientation, times and validity are copied on another. Errors
+    // come in the same order as one after the other.
+    let copies = || (rec.quat_ls.clone(), rec.time_s.clone(), valid_of(rec, n));
+    let (acc_gyr, (quat, time_s, valid)) = if n >= PARALLEL_MIN_SAMPLES && rayon::current_thread_index().is_some() {
+        rayon::join(|| acc_gyr_of(rec, dt), copies)
+    } else {
+        (acc_gyr_of(rec, dt), copies())
+    };
+    let (acc, gyr, increments) = acc_gyr?;
+    let quat = match quat {
+        Some(q) => q,
+        None => {
+            return Err(Error::CannotEstimate(format!(
+                "{}: no orientation (Quat_*) in the file; use an orientation source (--orientation strapdown|vqf)",
+                rec.source.path.display()
+            )))
+        }
+    };
+    Ok(InertialSignals {
+        time_s,
+        rate_hz: rate,
+        acc_s_mps2: acc,
+        gyr_s_radps: gyr,
+        quat_ls: quat,
+        valid,
+        gaps: rec.gaps.clone(),
+        acc_from_increments: increments,
+    })
+}
+
+/// From this many samples on, [`from_recording`] makes its vectors on two threads (on a rayon pool's thread).
+const PARALLEL_MIN_SAMPLES: usize = 1 << 14;
+
+/// The specific force (m/s², S), the angular rate (rad/s, S) and whether the force comes from increments.
+type AccGyrIncrements = (Vec<Vector3<f64>>, Vec<Vector3<f64>>, bool);
+
+/// The specific force and angular rate of [`from_recording`] (`dt`: the sample interval, s).
+fn acc_gyr_of(rec: &ImuRecording, dt: f64) -> Result<AccGyrIncrements> {
+    Ok(match (&rec.acc_s_mps2, &rec.gyr_s_radps, &rec.dv_mps, &rec.dq) {
         (_, _, Some(dv), Some(dq)) => {
             (dv.iter().map(|v| v / dt).collect(), dq.iter().map(|q| gyr_from_dq(q, dt)).collect(), true)
         }
@@ -196,37 +236,21 @@ pub fn from_recording(rec: &ImuRecording) -> Result<InertialSignals> {
                 describe_content(rec)
             )))
         }
-    };
-    let quat = match &rec.quat_ls {
-        Some(q) => q.clone(),
-        None => {
-            return Err(Error::CannotEstimate(format!(
-                "{}: no orientation (Quat_*) in the file; use an orientation source (--orientation strapdown|vqf)",
-                rec.source.path.display()
-            )))
-        }
-    };
-    Ok(InertialSignals {
-        time_s: rec.time_s.clone(),
-        rate_hz: rate,
-        acc_s_mps2: acc,
-        gyr_s_radps: gyr,
-        quat_ls: quat,
-        valid: {
-            let mut v = if rec.valid.len() == n { rec.valid.clone() } else { vec![true; n] };
-            if rec.gyr_s_radps.is_none() && derived_inputs(rec).is_some() {
-                // A rate from an invalid orientation is invalid: sample k uses q_{k−1} and q_k.
-                for k in (1..n).rev() {
-                    if !v[k - 1] {
-                        v[k] = false;
-                    }
-                }
-            }
-            v
-        },
-        gaps: rec.gaps.clone(),
-        acc_from_increments: increments,
     })
+}
+
+/// The validity of [`from_recording`]'s samples (`n`: the recording's length).
+fn valid_of(rec: &ImuRecording, n: usize) -> Vec<bool> {
+    let mut v = if rec.valid.len() == n { rec.valid.clone() } else { vec![true; n] };
+    if rec.gyr_s_radps.is_none() && derived_inputs(rec).is_some() {
+        // A rate from an invalid orientation is invalid: sample k uses q_{k−1} and q_k.
+        for k in (1..n).rev() {
+            if !v[k - 1] {
+                v[k] = false;
+            }
+        }
+    }
+    v
 }
 
 /// What data columns a recording has, in words.

@@ -7,6 +7,7 @@
 //! `FreeAcc_*` m/s² (L), `Euler_*` degrees (ZYX roll, pitch, yaw). Time from `SampleTimeFine` (µs, u32,
 //! unwrapped at the 2^32 wrap), s since the first sample.
 
+use super::blocks::{self, read_piece, HEAD_BYTES};
 use super::text::{self, Text};
 use super::xsens::{self, PreambleLine, Table, Vendor};
 use crate::error::{Error, Result};
@@ -155,37 +156,23 @@ fn read_head<'a>(path: &Path, text: &'a str, t: &TextFlags) -> Result<Head<'a>> 
     Ok(Head { rec, stated_rate, sep, header_ln, header_line, body_start: lines.pos() })
 }
 
-/// The bytes [`read`] reads first for the preamble and the header (they must be in it).
-const HEAD_BYTES: usize = 1 << 17;
-
-/// The longest line [`read`] reads in pieces, bytes (a longer one sends the file to [`parse`]).
-const MAX_LINE_BYTES: usize = 1 << 20;
-
 /// [`read`] without the fallback: the preamble and header from the first [`HEAD_BYTES`], then the body in
 /// parts of `block` bytes, each read straight from the file in line-aligned pieces on the thread pool
 /// (reading, UTF-8 check and rows in each piece's thread) while the previous part's rows are added in
-/// order. A line longer than [`MAX_LINE_BYTES`], a file that is not UTF-8, a row that is not plain or any
+/// order. A line longer than [`blocks::MAX_LINE_BYTES`], a file that is not UTF-8, a row that is not plain or any
 /// error gives `None`.
 fn read_in_blocks(path: &Path, block: usize) -> Option<ImuRecording> {
     let f = std::fs::File::open(path).ok()?;
-    let meta = f.metadata().ok()?;
-    let len = usize::try_from(meta.len()).ok()?;
-    if len == 0 || !meta.is_file() {
-        return None;
-    }
-    // The last byte, for the "no final newline" note.
-    let mut last = [0u8; 1];
-    (read_at(&f, &mut last, len - 1)? == 1).then_some(())?;
     // The head must hold the first 64 KiB (where `text::decode` looks for CRLF) and the header.
-    let mut buf = vec![0u8; len.min(HEAD_BYTES)];
-    (read_at(&f, &mut buf, 0)? == buf.len()).then_some(())?;
-    let eof = buf.len() == len;
-    let bom = buf.starts_with(b"\xEF\xBB\xBF");
-    let off = if bom { 3 } else { 0 };
-    let head_end = if eof { buf.len() } else { off + buf[off..].iter().rposition(|&b| b == b'\n')? + 1 };
-    let head_text = std::str::from_utf8(&buf[off..head_end]).ok()?;
-    let flags =
-        TextFlags { had_bom: bom, lossy: false, crlf: text::has_crlf(&buf[off..]), no_final_newline: last[0] != b'\n' };
+    let hb = blocks::read_head(&f)?;
+    let (buf, off, head_end, len) = (&hb.buf, hb.off, hb.end, hb.len);
+    let head_text = std::str::from_utf8(hb.text()).ok()?;
+    let flags = TextFlags {
+        had_bom: off > 0,
+        lossy: false,
+        crlf: text::has_crlf(&buf[off..]),
+        no_final_newline: hb.last_byte != b'\n',
+    };
     let head = read_head(path, head_text, &flags).ok()?;
     let header = head.header_line.to_string();
     let (stated_rate, sep, header_ln, body_start) = (head.stated_rate, head.sep, head.header_ln, head.body_start);
@@ -196,7 +183,7 @@ fn read_in_blocks(path: &Path, block: usize) -> Option<ImuRecording> {
     let sample = &buf[off + body_start..head_end];
     let lines = sample.iter().filter(|&&b| b == b'\n').count().max(1);
     let expected = (len as f64 * lines as f64 / sample.len().max(1) as f64 * 1.01) as usize + 64;
-    drop(buf);
+    drop(hb);
     let mut body = xsens::BodyBlocks::new(path, &table, expected)?;
     // The body's lines by where they start: part [a, b) holds the lines starting in it, in `n` pieces.
     let body_off = off + body_start;
@@ -226,91 +213,9 @@ fn read_in_blocks(path: &Path, block: usize) -> Option<ImuRecording> {
     Some(rec)
 }
 
-thread_local! {
-    /// The bytes of the piece [`read_piece`] reads on this thread (kept: no fresh pages for every piece).
-    static PIECE: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-/// The lines of the file `f` (`len` bytes) that start in `pa..pb`, read from the file, checked to be UTF-8
-/// and given to `read` (whole lines; nothing when no line starts there). `first`: `pa` is a line start (the
-/// body's first byte). `None`: the file could not be read, is not UTF-8 there, a line is longer than
-/// [`MAX_LINE_BYTES`], or `read` refused the lines.
-fn read_piece<T>(
-    f: &std::fs::File,
-    pa: usize,
-    pb: usize,
-    first: bool,
-    len: usize,
-    read: &dyn Fn(&[u8]) -> Option<T>,
-) -> Option<T> {
-    if pa >= pb {
-        return read(&[]);
-    }
-    PIECE.with_borrow_mut(|buf| {
-        // From the byte before `pa` (a `\n` there makes `pa` a line start) to a little past `pb`. The first
-        // line starting in `pa..pb` is after the first `\n` in `pa - 1..pb - 1`.
-        let from = if first { pa } else { pa - 1 };
-        let mut to = (pb + 4096).min(len);
-        buf.resize(to - from, 0);
-        (read_at(f, buf, from)? == buf.len()).then_some(())?;
-        let start = if first {
-            0
-        } else {
-            match buf[..pb - 1 - from].iter().position(|&c| c == b'\n') {
-                Some(p) => p + 1,
-                None => return read(&[]),
-            }
-        };
-        // The last line starting before `pb` ends at the first `\n` from `pb - 1` on (or at the file's end).
-        let mut seek = (pb - 1 - from).max(start);
-        let end = loop {
-            if let Some(q) = buf[seek..].iter().position(|&c| c == b'\n') {
-                break seek + q + 1;
-            }
-            if to == len {
-                break buf.len();
-            }
-            if to - pb > MAX_LINE_BYTES {
-                return None;
-            }
-            seek = buf.len();
-            let more = (to - from).min(len - to);
-            buf.resize(to - from + more, 0);
-            (read_at(f, &mut buf[seek..], to)? == more).then_some(())?;
-            to += more;
-        };
-        let lines = &buf[start..end];
-        std::str::from_utf8(lines).ok()?;
-        read(lines)
-    })
-}
-
-/// Read from `f` at byte `at` into `buf` until it is full or the file ends: the bytes read.
-fn read_at(f: &std::fs::File, buf: &mut [u8], at: usize) -> Option<usize> {
-    #[cfg(unix)]
-    use std::os::unix::fs::FileExt;
-    #[cfg(windows)]
-    use std::os::windows::fs::FileExt;
-    let mut filled = 0;
-    while filled < buf.len() {
-        #[cfg(unix)]
-        let r = f.read_at(&mut buf[filled..], (at + filled) as u64);
-        #[cfg(windows)]
-        let r = f.seek_read(&mut buf[filled..], (at + filled) as u64);
-        #[cfg(not(any(unix, windows)))]
-        let r: std::io::Result<usize> = Err(std::io::ErrorKind::Unsupported.into());
-        match r {
-            Ok(0) => break,
-            Ok(k) => filled += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(_) => return None,
-        }
-    }
-    Some(filled)
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::blocks::MAX_LINE_BYTES;
     use super::*;
     use crate::export::vendor::{self, DotDialect, DotHeader};
     use crate::simulate::sensor::DotRow;
@@ -482,65 +387,6 @@ mod tests {
             assert!(e.contains(&format!(":{}:", 12 + 2999)), "{d:?}: {e}");
             same_both_ways(bad.as_bytes());
         }
-    }
-
-    #[test]
-    fn pieces_hold_every_line_once() {
-        // Any cut of the body into pieces gives back the body, each line in the piece where it starts:
-        // cuts at every byte (line starts, line ends, `\r`, blank lines), the file with and without a
-        // final newline, lines longer than the 4 KiB read past a piece's end.
-        let dir = tempfile::tempdir().unwrap();
-        let mut body = String::new();
-        for k in 0..40 {
-            body.push_str(&format!("{k}, {}\n", "7".repeat((k * 37) % 50)));
-            if k % 9 == 0 {
-                body.push_str("\n  \r\n");
-            }
-            if k == 20 {
-                body.push_str(&format!("{}\r\n", "8".repeat(9000)));
-            }
-        }
-        for text in [format!("head\n{body}"), format!("head\n{}", body.trim_end())] {
-            let path = dir.path().join("p.csv");
-            std::fs::write(&path, &text).unwrap();
-            let f = std::fs::File::open(&path).unwrap();
-            let (start, len) = (5, text.len());
-            let copy = |b: &[u8]| Some(b.to_vec());
-            let pieces = |cuts: &[usize]| -> Vec<u8> {
-                let mut got = Vec::new();
-                for w in cuts.windows(2) {
-                    got.extend(read_piece(&f, w[0], w[1], w[0] == start, len, &copy).unwrap());
-                }
-                got
-            };
-            for c in start..=len {
-                assert_eq!(pieces(&[start, c, len]), text.as_bytes()[start..], "cut at {c}");
-            }
-            // Pieces of 1, 2, 3, 50 and 301 bytes: most inside a line, many ending at a line's end.
-            for w in [1, 2, 3, 50, 301] {
-                let cuts: Vec<usize> = (start..len).step_by(w).chain([len]).collect();
-                assert_eq!(pieces(&cuts), text.as_bytes()[start..], "pieces of {w} B");
-            }
-            let mut seed = 7u64;
-            for _ in 0..200 {
-                let mut cuts = vec![start, len];
-                for _ in 0..6 {
-                    seed ^= seed << 13;
-                    seed ^= seed >> 7;
-                    seed ^= seed << 17;
-                    cuts.push(start + (seed as usize) % (len - start));
-                }
-                cuts.sort_unstable();
-                assert_eq!(pieces(&cuts), text.as_bytes()[start..], "cuts {cuts:?}");
-            }
-        }
-        // A line longer than MAX_LINE_BYTES: no pieces (the caller reads the whole file).
-        let path = dir.path().join("long.csv");
-        std::fs::write(&path, format!("head\n1\n{}\n2\n", "9".repeat(MAX_LINE_BYTES + 5000))).unwrap();
-        let f = std::fs::File::open(&path).unwrap();
-        assert!(
-            read_piece(&f, 5, 9, true, std::fs::metadata(&path).unwrap().len() as usize, &|b| Some(b.len())).is_none()
-        );
     }
 
     /// [`read`] with blocks of `block` bytes: the blocks, else the whole file.

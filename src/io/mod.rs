@@ -5,6 +5,7 @@
 //! manifest, a session folder, a cohort folder or a single IMU file. Every error names the file, the line and
 //! the column ([`crate::Error::Parse`]) and says what was expected; no reader panics on input.
 
+pub(crate) mod blocks;
 pub mod c3d;
 pub mod dot;
 pub mod dot_server;
@@ -141,14 +142,18 @@ pub fn parse_imu(path: &Path, bytes: &[u8]) -> Result<ImuRecording> {
 /// Read a mocap file (Qualisys TSV or C3D), detecting its format from its content. Positions in metres,
 /// lab frame; missing samples are `None`.
 pub fn read_mocap(path: &Path) -> Result<MocapRecording> {
-    let bytes = read_bytes(path)?;
-    parse_mocap(path, &bytes)
+    read_mocap_with(path, false)
 }
 
 /// As [`read_mocap`]; with `strict`, a file cut short (a Qualisys TSV with fewer rows than `NO_OF_FRAMES`, a
 /// C3D whose data ends before its last frame) or a C3D with unknown `POINT:UNITS` is an error instead of
 /// being read with a `warning.*` metadata entry.
 pub fn read_mocap_with(path: &Path, strict: bool) -> Result<MocapRecording> {
+    // The format from the first 64 KiB; a Qualisys TSV is then read in blocks ([`qtm::read_with_options`]).
+    let head = read_head(path, 1 << 16)?;
+    if detect_mocap_format(&head) == Some(MocapFormat::Qtm) {
+        return qtm::read_with_options(path, &qtm::QtmOptions { strict, ..Default::default() });
+    }
     let bytes = read_bytes(path)?;
     parse_mocap_with(path, &bytes, strict)
 }

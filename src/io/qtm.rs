@@ -7,6 +7,7 @@
 //! times are counted from the first frame of the data like every recording's (the same for the usual export
 //! that starts at frame 1; `metadata["first_frame"]` and `metadata["start_time_s"]` keep a later start).
 
+use super::blocks;
 use super::text::{self, column_of, parse_f64, show, Text};
 use crate::error::{Error, Result};
 use crate::model::{MarkerTrajectory, MocapEvent, MocapRecording, SourceInfo};
@@ -62,10 +63,96 @@ pub fn read_headerless<S: AsRef<str>>(path: &Path, names: &[S], rate_hz: f64) ->
     read_with_options(path, &opts)
 }
 
-/// Read a QTM TSV export with explicit marker names and/or rate.
+/// Read a QTM TSV export with explicit marker names and/or rate. The file is read in parts of
+/// [`BLOCK_BYTES`], each in line-aligned pieces read from the file and parsed on the thread pool
+/// ([`super::blocks`]), so its text is never held whole beside the positions (an hour of 6 markers at 100 Hz is
+/// 58 MB of text). A row that is not plain, or anything odd, sends the file to [`parse`] of the whole text, so
+/// the recording, and every message with its line and column, are exactly [`parse`]'s.
 pub fn read_with_options(path: &Path, opts: &QtmOptions) -> Result<MocapRecording> {
+    if let Some(rec) = read_in_blocks(path, opts, BLOCK_BYTES) {
+        return Ok(rec);
+    }
     let bytes = std::fs::read(path).map_err(|e| Error::file(path, format!("cannot read the file: {e}")))?;
     parse(path, &bytes, opts)
+}
+
+/// The part size of [`read_with_options`], bytes: one part's rows are added in order while the next is read.
+pub const BLOCK_BYTES: usize = 2 << 20;
+
+/// [`read_with_options`] without the fallback: the header and column line from the first
+/// [`blocks::HEAD_BYTES`], then the body in parts of `block` bytes, each read in line-aligned pieces on the
+/// thread pool by [`fast_rows_chunk`] while the previous part's rows are appended. `None` when the data rows
+/// do not start in the head, the file has no Frame column, a row is not plain (or blank), frames do not
+/// increase, the text is not UTF-8, or any phase would give an error: [`parse`] then says exactly what.
+fn read_in_blocks(path: &Path, opts: &QtmOptions, block: usize) -> Option<MocapRecording> {
+    let f = std::fs::File::open(path).ok()?;
+    let head = blocks::read_head(&f)?;
+    let head_text = std::str::from_utf8(head.text()).ok()?;
+    let mut rec = MocapRecording {
+        source: SourceInfo { path: path.to_path_buf(), format: FORMAT.into(), dialect: Vec::new() },
+        ..Default::default()
+    };
+    let mut lines = text::LineCursor::new(head_text);
+    let mut fields: Vec<(usize, &str)> = Vec::with_capacity(64);
+    let h = parse_header(path, &mut lines, &mut fields, &mut rec.metadata).ok()?;
+    let c = parse_column_line(path, &mut lines, &mut fields).ok()?;
+    let names = marker_names(path, opts, &h, &c).ok()?;
+    let lead = match c.lead {
+        Some(l @ (Lead::Frame | Lead::FrameTime)) => l,
+        _ => return None,
+    };
+    // The first data row must start inside the head (a header longer than the head goes to `parse`).
+    if lines.pos() >= head_text.len() {
+        return None;
+    }
+    let first_data_line = lines.line_number() + 1;
+    let n_markers = names.len();
+    let body_off = head.off + lines.pos();
+    let sample = &head_text.as_bytes()[lines.pos()..];
+    // Rows expected from the head's line lengths (a wrong guess only costs a reallocation).
+    let sample_lines = sample.iter().filter(|&&b| b == b'\n').count().max(1);
+    let expected =
+        ((head.len - body_off) as f64 * sample_lines as f64 / sample.len().max(1) as f64 * 1.01) as usize + 64;
+    let reserve = h.n_frames_stated.map_or(expected, |(k, _)| k.min(2 * expected));
+    let mut all = ParallelRows {
+        frames: Vec::with_capacity(reserve),
+        times: Vec::with_capacity(if lead == Lead::FrameTime { reserve } else { 0 }),
+        positions: (0..n_markers).map(|_| Vec::with_capacity(reserve)).collect(),
+        missing: 0,
+    };
+    let (crlf, had_bom) = (text::has_crlf(&head.buf[head.off..]), head.off > 0);
+    drop(head);
+    let piece = |lines: &[u8]| fast_rows_chunk(lines, lead, n_markers);
+    let take = |all: &mut ParallelRows, chunks: Vec<ParallelRows>| -> Option<()> {
+        for c in chunks {
+            if let (Some(a), Some(b)) = (all.frames.last(), c.frames.first()) {
+                if b <= a {
+                    return None;
+                }
+            }
+            all.frames.extend_from_slice(&c.frames);
+            all.times.extend_from_slice(&c.times);
+            for (a, p) in all.positions.iter_mut().zip(&c.positions) {
+                a.extend_from_slice(p);
+            }
+            all.missing += c.missing;
+        }
+        Some(())
+    };
+    blocks::read_body(&f, body_off, block, &piece, &mut all, &take)?;
+    if all.frames.is_empty() {
+        return None;
+    }
+    let rows = Rows {
+        frames: all.frames,
+        file_times: all.times,
+        positions: all.positions,
+        missing_points: all.missing,
+        first_data_line: Some(first_data_line),
+        cut_last_row: None,
+        lead: Some(lead),
+    };
+    finish(path, rec, h, &c, names, rows, opts, crlf, had_bom).ok()
 }
 
 /// The file's first line looks like a QTM TSV (header key or numeric TAB-separated data).
@@ -198,35 +285,7 @@ fn fast_rows_parallel(b: &[u8], start: usize, lead: Lead, n_markers: usize) -> O
     let pieces = if body.len() < (1 << 18) { 1 } else { 4 * rayon::current_num_threads() };
     let chunks: Vec<ParallelRows> = text::line_chunks(body, pieces)
         .into_par_iter()
-        .map(|r| {
-            let c = &body[r];
-            let est = c.len() / (8 * (3 * n_markers + lead.width())) + 1;
-            let mut out = ParallelRows {
-                frames: Vec::with_capacity(est),
-                times: Vec::with_capacity(if lead == Lead::FrameTime { est } else { 0 }),
-                positions: (0..n_markers).map(|_| Vec::with_capacity(est)).collect(),
-                missing: 0,
-            };
-            let mut row = FastRow { frame: 0, time_s: 0.0, mm: Vec::with_capacity(3 * n_markers) };
-            let mut p = 0;
-            while p < c.len() {
-                p = fast_row(c, p, lead, n_markers, out.frames.last().copied(), out.frames.len(), &mut row)?;
-                out.frames.push(row.frame);
-                if lead == Lead::FrameTime {
-                    out.times.push(row.time_s);
-                }
-                for (pos, xyz) in out.positions.iter_mut().zip(row.mm.chunks_exact(3)) {
-                    // An empty cell (NaN) or `0 0 0` is a missing marker.
-                    if xyz.iter().any(|v| v.is_nan()) || (xyz[0] == 0.0 && xyz[1] == 0.0 && xyz[2] == 0.0) {
-                        out.missing += 1;
-                        pos.push(None);
-                    } else {
-                        pos.push(Some(Vector3::new(xyz[0], xyz[1], xyz[2]) * 1e-3));
-                    }
-                }
-            }
-            Some(out)
-        })
+        .map(|r| fast_rows_chunk(&body[r], lead, n_markers))
         .collect::<Option<Vec<_>>>()?;
     // Frames increase across the seams too.
     for w in chunks.windows(2) {
@@ -250,6 +309,36 @@ fn fast_rows_parallel(b: &[u8], start: usize, lead: Lead, n_markers: usize) -> O
         all.missing += c.missing;
     }
     Some(all)
+}
+
+/// The rows of `c` (whole lines) read by [`fast_row`]; `None` when one is not plain (see [`fast_row`]).
+fn fast_rows_chunk(c: &[u8], lead: Lead, n_markers: usize) -> Option<ParallelRows> {
+    let est = c.len() / (8 * (3 * n_markers + lead.width())) + 1;
+    let mut out = ParallelRows {
+        frames: Vec::with_capacity(est),
+        times: Vec::with_capacity(if lead == Lead::FrameTime { est } else { 0 }),
+        positions: (0..n_markers).map(|_| Vec::with_capacity(est)).collect(),
+        missing: 0,
+    };
+    let mut row = FastRow { frame: 0, time_s: 0.0, mm: Vec::with_capacity(3 * n_markers) };
+    let mut p = 0;
+    while p < c.len() {
+        p = fast_row(c, p, lead, n_markers, out.frames.last().copied(), out.frames.len(), &mut row)?;
+        out.frames.push(row.frame);
+        if lead == Lead::FrameTime {
+            out.times.push(row.time_s);
+        }
+        for (pos, xyz) in out.positions.iter_mut().zip(row.mm.chunks_exact(3)) {
+            // An empty cell (NaN) or `0 0 0` is a missing marker.
+            if xyz.iter().any(|v| v.is_nan()) || (xyz[0] == 0.0 && xyz[1] == 0.0 && xyz[2] == 0.0) {
+                out.missing += 1;
+                pos.push(None);
+            } else {
+                pos.push(Some(Vector3::new(xyz[0], xyz[1], xyz[2]) * 1e-3));
+            }
+        }
+    }
+    Some(out)
 }
 
 /// What the header lines (`KEY<TAB>value…` before the data) state.
@@ -803,7 +892,6 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
     let h = parse_header(path, &mut lines, &mut f, &mut rec.metadata)?;
     let c = parse_column_line(path, &mut lines, &mut f)?;
     let names = marker_names(path, opts, &h, &c)?;
-    let rate_given = opts.rate_hz.or(h.frequency);
     let rows = read_rows(
         path,
         &t.text,
@@ -815,6 +903,24 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
         h.n_frames_stated.map(|(k, _)| k),
         allow_fast,
     )?;
+    finish(path, rec, h, &c, names, rows, opts, t.crlf, t.had_bom)
+}
+
+/// Phases 5 and 6, shared by [`parse`] and the block reader: the frame count against `NO_OF_FRAMES`, the
+/// rate, times from the frame numbers (s since the first data frame), markers in m, events, dialect notes.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    path: &Path,
+    mut rec: MocapRecording,
+    h: Header,
+    c: &ColumnLine,
+    names: Vec<String>,
+    rows: Rows,
+    opts: &QtmOptions,
+    crlf: bool,
+    had_bom: bool,
+) -> Result<MocapRecording> {
+    let rate_given = opts.rate_hz.or(h.frequency);
     check_frame_count(path, &h, rows.frames.len(), rows.cut_last_row, opts, rate_given, &mut rec)?;
     let rate = frame_rate(path, rate_given, &rows.file_times, rows.first_data_line, opts, &mut rec.metadata)?;
     rec.rate_hz = rate;
@@ -860,8 +966,8 @@ fn parse_impl(path: &Path, bytes: &[u8], opts: &QtmOptions, allow_fast: bool) ->
     if c.names.is_some() {
         d.push(if c.trailing_tab { "column line with trailing TAB".into() } else { "column line".into() });
     }
-    d.push(if t.crlf { "CRLF line endings".into() } else { "LF line endings".into() });
-    if t.had_bom {
+    d.push(if crlf { "CRLF line endings".into() } else { "LF line endings".into() });
+    if had_bom {
         d.push("UTF-8 BOM".into());
     }
     Ok(rec)
@@ -995,5 +1101,93 @@ mod tests {
             n += 1;
         }
         assert!(n >= 4);
+    }
+
+    /// [`read_with_options`] with parts of `block` bytes: the blocks, else the whole file.
+    fn read_blocks(path: &Path, opts: &QtmOptions, block: usize) -> Result<MocapRecording> {
+        match read_in_blocks(path, opts, block) {
+            Some(r) => Ok(r),
+            None => parse(path, &std::fs::read(path).unwrap(), opts),
+        }
+    }
+
+    #[test]
+    fn blocks_read_exactly_like_the_whole_text() {
+        // Simulated QTM exports of 3000 and 20 000 frames (0.5–3 MB) read in parts of 128 KiB (one piece),
+        // 256 KiB (8 pieces) and the default: with CRLF, a BOM, no final newline, gaps, events, a strict
+        // frame count; then blank lines, a short last row and random byte mutations (the blocks give up, the
+        // whole file is read: the same recording or message); and the real files in tests/data/qtm.
+        use crate::export::vendor::{self, QtmHeader};
+        use crate::simulate::sensor::MocapSim;
+        let dir = tempfile::tempdir().unwrap();
+        let h = QtmHeader { time_stamp: "2023-03-14, 10:21:12.500".into(), time_stamp_s: 1234.5, cameras: 12 };
+        let sim = |n: usize| -> String {
+            let frames = (0..n)
+                .map(|f| {
+                    (0..4)
+                        .map(|k| {
+                            let t = f as f64 * 0.01;
+                            (!(k == 2 && f % 301 < 3)).then(|| {
+                                [900.0 + 10.0 * k as f64 - t, 4000.0 * (0.3 * t).sin(), 40.0 + (7.0 * t).cos()]
+                            })
+                        })
+                        .collect()
+                })
+                .collect();
+            let m = MocapSim { names: vec!["HEE".into(), "FM1".into(), "FM5".into(), "CL1".into()], frames };
+            vendor::qtm_tsv(&h, 100.0, &m)
+        };
+        let default = QtmOptions::default();
+        let strict = QtmOptions { strict: true, ..Default::default() };
+        let mut files: Vec<(String, Vec<u8>, QtmOptions, bool)> = Vec::new();
+        for n in [3000, 20_000] {
+            let text = sim(n);
+            files.push((format!("{n}"), text.clone().into_bytes(), default.clone(), true));
+            files.push((format!("{n} strict"), text.clone().into_bytes(), strict.clone(), true));
+            files.push((format!("{n} crlf"), text.replace('\n', "\r\n").into_bytes(), default.clone(), true));
+            files.push((format!("{n} bom"), format!("\u{feff}{text}").into_bytes(), default.clone(), true));
+            files.push((format!("{n} no final newline"), text.trim_end().as_bytes().to_vec(), default.clone(), true));
+            let ev = text.replacen("DATA_INCLUDED", "EVENT\tLHS\t120\t1.19000\nDATA_INCLUDED", 1);
+            files.push((format!("{n} event"), ev.into_bytes(), default.clone(), true));
+            let more = text.replacen(&format!("NO_OF_FRAMES\t{n}"), &format!("NO_OF_FRAMES\t{}", n + 5), 1);
+            files.push((format!("{n} frames stated too many"), more.clone().into_bytes(), default.clone(), true));
+            files.push((format!("{n} frames stated too many, strict"), more.into_bytes(), strict.clone(), false));
+            let blank = text.replacen("\n1500\t", "\n\n1500\t", 1);
+            files.push((format!("{n} blank line"), blank.into_bytes(), default.clone(), false));
+            let cut = &text[..text.len() - 9];
+            files.push((format!("{n} last row cut"), cut.as_bytes().to_vec(), default.clone(), false));
+            let mut seed = 0x2545_f491_4f6c_dd1du64 ^ n as u64;
+            for k in 0..12 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                let mut m = text.clone().into_bytes();
+                let at = (seed as usize) % m.len();
+                m[at] = b"\t \n-.0e9N\xff"[(seed >> 40) as usize % 10];
+                files.push((format!("{n} mutation {k} at byte {at}"), m, default.clone(), false));
+            }
+        }
+        let qtm_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/qtm");
+        for e in std::fs::read_dir(qtm_dir).unwrap() {
+            let p = e.unwrap().path();
+            if !p.file_name().unwrap().to_string_lossy().starts_with("LICENSE") {
+                files.push((p.display().to_string(), std::fs::read(&p).unwrap(), default.clone(), false));
+            }
+        }
+        let mut in_blocks = 0;
+        for (k, (what, bytes, opts, plain)) in files.iter().enumerate() {
+            let path = dir.path().join(format!("f{k}.tsv"));
+            std::fs::write(&path, bytes).unwrap();
+            let want = summary(&parse_impl(&path, bytes, opts, false));
+            if *plain {
+                assert!(read_in_blocks(&path, opts, 1 << 17).is_some(), "{what}: not read in blocks");
+                in_blocks += 1;
+            }
+            for block in [1 << 17, 1 << 18, BLOCK_BYTES] {
+                let got = summary(&read_blocks(&path, opts, block));
+                assert!(got == want, "{what}, blocks of {block} B: differs from the whole text");
+            }
+        }
+        assert_eq!(in_blocks, 14);
     }
 }

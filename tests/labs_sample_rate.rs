@@ -81,3 +81,40 @@ fn one_sample_at_60_hz_changes_nothing() {
     let v = [Vector3::new(1.0, 2.0, 3.0), Vector3::new(3.0, 2.0, 1.0), Vector3::new(2.0, 5.0, -1.0)];
     assert_eq!(stance::trailing_mean(&v), Vector3::new(2.0, 3.0, 1.0));
 }
+
+/// The causal gyroscope bias (`orientation.gyro_bias = "causal"`) finds its still periods as the stance
+/// detector does, on the trailing mean: at 1200 Hz with per-sample noise the first 2.5 s of standing give the
+/// bias; with single samples (`signal_mean_s = 0`) the noise breaks every still run and it is not known
+/// before the walk starts.
+#[test]
+fn the_causal_bias_finds_the_standing_at_1200_hz() {
+    use fpalab::orientation::bias::{BiasFrom, CausalGyroBias};
+    let rate = 1200.0;
+    let mut s = Walk { rate_hz: rate, strides: 3, first_stance_s: 2.5, ..Walk::default() }.signals();
+    let bias = Vector3::new(0.5f64.to_radians(), -0.3f64.to_radians(), 0.2f64.to_radians());
+    let mut g = Gauss(0x5851_F42D_4C95_7F2D);
+    for (a, w) in s.acc_s_mps2.iter_mut().zip(s.gyr_s_radps.iter_mut()) {
+        *a += g.vec3(1.0);
+        *w += g.vec3(0.3) + bias;
+    }
+    let settle = |p: &Params| {
+        let mut b = CausalGyroBias::new(rate, p);
+        for i in 0..s.time_s.len() {
+            b.update(s.time_s[i], &s.acc_s_mps2[i], &s.gyr_s_radps[i], true);
+            if s.time_s[i] > 2.5 {
+                break;
+            }
+        }
+        b.settled().cloned()
+    };
+    let p = Params::default();
+    let st = settle(&p).expect("the bias is known within the first 2.5 s of standing");
+    assert_eq!(st.from, BiasFrom::StillPeriod);
+    assert!(st.time_s < 2.0, "known at {} s", st.time_s);
+    // Noise 0.3 rad/s per sample: its mean over ≥ 1200 samples has an SD of 0.5 °/s per axis.
+    let err_dps = (st.bias_radps - bias).norm().to_degrees();
+    assert!(err_dps < 2.0, "bias {:?} °/s, error {err_dps:.2} °/s", st.bias_radps.map(f64::to_degrees));
+    let mut single = p.clone();
+    single.stance.signal_mean_s = 0.0;
+    assert!(settle(&single).is_none(), "single samples found a still second in the noise");
+}

@@ -8,7 +8,8 @@
 //!   rate with no bias removed; it looks back only): once at least 1 s of samples has been flagged at rest
 //!   (VQF flags a rest after 1.5 s of standing, so after about 2.5 s of standing) the bias is the mean rate
 //!   over every sample flagged so far, updated with each new rest sample;
-//! - else **still periods** of the stance detector ([`crate::stance::is_still`] on the centred local
+//! - else **still periods** of the stance detector ([`crate::stance::is_still`] on the trailing mean of a
+//!   and ω over `stance.signal_mean_s`, as the detector looks at them, and the centred local
 //!   variance, runs as [`crate::stance::RunTracker`] makes them: a sample's stillness is known
 //!   `stance.acc_var_half_window_s` after it): the mean rate over the longest still period of ≥ 1 s whose
 //!   mean rate is below 3 °/s seen so far (the whole-file fallback's rule), counted while it lasts (from
@@ -70,12 +71,17 @@ pub struct CausalGyroBias {
     min_stance: usize,
     merge_gap: usize,
     min_still_n: usize,
+    /// Samples in the stance detector's trailing mean (`stance.signal_mean_s`, ≥ 1).
+    signal_mean: usize,
     mv: MovingVariance,
     runs: RunTracker,
-    /// The last `ring` samples' ‖a‖ (m/s²), rate (rad/s) and validity, by sample index mod `ring`.
+    /// The last `ring` samples' a (m/s²), rate (rad/s), validity, and the norms of their trailing means
+    /// (‖a‖ m/s², ‖ω‖ °/s: what the stance detector tests), by sample index mod `ring`.
     ring: usize,
+    acc: Vec<Vector3<f64>>,
     acc_norm: Vec<f64>,
     gyr: Vec<Vector3<f64>>,
+    gyr_norm_dps: Vec<f64>,
     valid: Vec<bool>,
     n: usize,
     /// Sum of the rate over the still run in progress.
@@ -93,7 +99,8 @@ impl CausalGyroBias {
         let vp = VqfParams { motion_bias_est: false, ..Default::default() };
         let c = params.samples(rate_hz);
         let half = c.acc_var_half_window;
-        let ring = 2 * half + 2;
+        let signal_mean = c.signal_mean.max(1);
+        let ring = (2 * half + 2).max(signal_mean + 1);
         CausalGyroBias {
             rest: RestDetector::new(1.0 / rate_hz, &vp),
             rest_sum: Vector3::zeros(),
@@ -104,11 +111,14 @@ impl CausalGyroBias {
             min_stance: c.min_stance,
             merge_gap: c.merge_gap,
             min_still_n: rate_hz.ceil() as usize,
+            signal_mean,
             mv: MovingVariance::default(),
             runs: RunTracker::default(),
             ring,
+            acc: vec![Vector3::zeros(); ring],
             acc_norm: vec![0.0; ring],
             gyr: vec![Vector3::zeros(); ring],
+            gyr_norm_dps: vec![0.0; ring],
             valid: vec![true; ring],
             n: 0,
             run_sum: Vector3::zeros(),
@@ -125,9 +135,21 @@ impl CausalGyroBias {
         let i = self.n;
         self.n += 1;
         let r = i % self.ring;
-        self.acc_norm[r] = acc.norm();
+        self.acc[r] = *acc;
         self.gyr[r] = *gyr;
         self.valid[r] = valid;
+        if self.signal_mean <= 1 {
+            self.acc_norm[r] = acc.norm();
+            self.gyr_norm_dps[r] = gyr.norm().to_degrees();
+        } else {
+            // The stance detector's trailing mean (oldest first, as `stance::detect_into` sums it).
+            let ring = self.ring;
+            let from = (i + 1).saturating_sub(self.signal_mean);
+            let acc_mean = crate::stance::trailing_mean((from..=i).map(|k| &self.acc[k % ring]));
+            let gyr_mean = crate::stance::trailing_mean((from..=i).map(|k| &self.gyr[k % ring]));
+            self.acc_norm[r] = acc_mean.norm();
+            self.gyr_norm_dps[r] = gyr_mean.norm().to_degrees();
+        }
         self.rest.update(gyr, acc);
         if self.rest.detected() {
             self.rest_sum += gyr;
@@ -157,7 +179,7 @@ impl CausalGyroBias {
         let var = self.mv.step(|k| norms[k % ring], usize::MAX, self.half);
         let r = j % ring;
         let g = self.gyr[r];
-        let still = crate::stance::is_still(self.valid[r], norms[r], var, g.norm().to_degrees(), &self.stance);
+        let still = crate::stance::is_still(self.valid[r], norms[r], var, self.gyr_norm_dps[r], &self.stance);
         let running = self.runs.current_start().is_some();
         // A run that ends here is final already: it was counted while it lasted (below).
         let _ = self.runs.push(j, still, self.min_stance, self.merge_gap);

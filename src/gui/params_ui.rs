@@ -420,7 +420,10 @@ fn derived_or_error_cell(ui: &mut egui::Ui, err: Option<&ParamError>, samples: O
                 egui::RichText::new(e.expected.trim_start_matches("expected ")).color(ui.visuals().error_fg_color);
             ui.add_sized(size, egui::Label::new(text).truncate()).on_hover_text(e.to_string())
         }
-        (None, Some(n)) => ui.add_sized(size, egui::Label::new(egui::RichText::new(format!("{n} samples")).weak())),
+        (None, Some(n)) => {
+            let text = if n == 1 { "1 sample".to_string() } else { format!("{n} samples") };
+            ui.add_sized(size, egui::Label::new(egui::RichText::new(text).weak()))
+        }
         (None, None) => ui.allocate_exact_size(size, egui::Sense::hover()).1,
     };
 }

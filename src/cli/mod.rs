@@ -71,6 +71,9 @@ pub fn main() -> i32 {
     if cli.command.as_ref().is_some_and(|c| !matches!(c, Command::Gui(_) | Command::Tui(_))) {
         reset_sigpipe();
     }
+    if matches!(cli.command, Some(Command::Analyze(_))) {
+        keep_freed_memory();
+    }
     let result = match cli.command {
         Some(Command::Inspect(a)) => inspect::run(&a),
         Some(Command::Params(a)) => params_cmd::run(&a),
@@ -103,6 +106,23 @@ pub fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
     );
     b.set_message(what.to_string());
     b
+}
+
+/// `fpalab analyze`'s allocator settings (glibc): one arena for every thread and freed memory kept
+/// (no trimming; blocks up to 32 MiB from the heap, not from their own mappings), so the estimator's
+/// vectors reuse the pages the readers' pieces freed instead of fresh ones (page faults, zeroing).
+/// Measured in docs/benchmarks.md (2026-12-20, second half): 2–4 ms off medians of 35–38 ms on the
+/// full-precision 10-minute trial, the one-hour trial's peak memory unchanged. Called before any thread
+/// is spawned; other commands (`validate`, the workbench) keep glibc's defaults.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only changes glibc's allocator parameters; called once at start-up, before any
+    // other thread exists.
+    unsafe {
+        libc::mallopt(libc::M_ARENA_MAX, 1);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 256 << 20);
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+    }
 }
 
 /// Let a closed stdout end a command the way Unix tools end (`fpalab validate … | head`): Rust ignores

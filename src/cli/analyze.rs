@@ -162,34 +162,39 @@ pub fn analyze_sessions(
     params: &Params,
 ) -> anyhow::Result<Vec<TrialAnalysis>> {
     let bar = (sessions.len() > 1).then(|| super::progress_bar(sessions.len() as u64, "analysing"));
-    let results: Vec<anyhow::Result<Vec<TrialAnalysis>>> = sessions
-        .par_iter()
-        .map(|s0| {
-            let mut s = s0.clone();
-            if let Some(side) = side {
-                s.side = side;
-            }
-            let selected: Vec<_> = s.trials.iter().filter(|t| trial.is_none_or(|n| n == t.name)).collect();
-            // The first selected trial's IMU file is read while the calibration trials are: for one trial,
-            // reading it is most of the command's time. Errors come in the same order as before.
-            let (data, mut first) = rayon::join(
-                || analysis::load_calibration_data(&s),
-                || selected.first().map(|t| analysis::read_session_imu(&s, &t.imu)),
-            );
-            let data = data.with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
-            let mut out = Vec::new();
-            for t in selected {
-                // `analyze` prints and writes the strides, not the per-sample traces.
-                let rec = first.take().unwrap_or_else(|| analysis::read_session_imu(&s, &t.imu));
-                let a = analysis::analyze_trial_read(&s, t, &data, params, rec, false);
-                out.push(a.with_context(|| format!("{} trial {}", s.participant, t.name))?);
-            }
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-            Ok(out)
-        })
-        .collect();
+    // Inside the thread pool (`rayon::scope` enters it; with one session `par_iter` would run it on this
+    // thread): the reading and the estimator's two-thread steps (`from_recording`, the strides) take
+    // the second core only from a pool thread.
+    let results: Vec<anyhow::Result<Vec<TrialAnalysis>>> = rayon::scope(|_| {
+        sessions
+            .par_iter()
+            .map(|s0| {
+                let mut s = s0.clone();
+                if let Some(side) = side {
+                    s.side = side;
+                }
+                let selected: Vec<_> = s.trials.iter().filter(|t| trial.is_none_or(|n| n == t.name)).collect();
+                // The first selected trial's IMU file is read while the calibration trials are: for one trial,
+                // reading it is most of the command's time. Errors come in the same order as before.
+                let (data, mut first) = rayon::join(
+                    || analysis::load_calibration_data(&s),
+                    || selected.first().map(|t| analysis::read_session_imu(&s, &t.imu)),
+                );
+                let data = data.with_context(|| format!("calibration trials of {}", s.manifest_path.display()))?;
+                let mut out = Vec::new();
+                for t in selected {
+                    // `analyze` prints and writes the strides, not the per-sample traces.
+                    let rec = first.take().unwrap_or_else(|| analysis::read_session_imu(&s, &t.imu));
+                    let a = analysis::analyze_trial_read(&s, t, &data, params, rec, false);
+                    out.push(a.with_context(|| format!("{} trial {}", s.participant, t.name))?);
+                }
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                Ok(out)
+            })
+            .collect()
+    });
     if let Some(b) = bar {
         b.finish_and_clear();
     }

@@ -7,7 +7,7 @@
 //! `FreeAcc_*` m/s² (L), `Euler_*` degrees (ZYX roll, pitch, yaw). Time from `SampleTimeFine` (µs, u32,
 //! unwrapped at the 2^32 wrap), s since the first sample.
 
-use super::blocks::{self, read_piece, HEAD_BYTES};
+use super::blocks;
 use super::text::{self, Text};
 use super::xsens::{self, PreambleLine, Table, Vendor};
 use crate::error::{Error, Result};
@@ -156,7 +156,7 @@ fn read_head<'a>(path: &Path, text: &'a str, t: &TextFlags) -> Result<Head<'a>> 
     Ok(Head { rec, stated_rate, sep, header_ln, header_line, body_start: lines.pos() })
 }
 
-/// [`read`] without the fallback: the preamble and header from the first [`HEAD_BYTES`], then the body in
+/// [`read`] without the fallback: the preamble and header from the first [`blocks::HEAD_BYTES`], then the body in
 /// parts of `block` bytes, each read straight from the file in line-aligned pieces on the thread pool
 /// (reading, UTF-8 check and rows in each piece's thread) while the previous part's rows are added in
 /// order. A line longer than [`blocks::MAX_LINE_BYTES`], a file that is not UTF-8, a row that is not plain or any
@@ -185,30 +185,7 @@ fn read_in_blocks(path: &Path, block: usize) -> Option<ImuRecording> {
     let expected = (len as f64 * lines as f64 / sample.len().max(1) as f64 * 1.01) as usize + 64;
     drop(hb);
     let mut body = xsens::BodyBlocks::new(path, &table, expected)?;
-    // The body's lines by where they start: part [a, b) holds the lines starting in it, in `n` pieces.
-    let body_off = off + body_start;
-    let part = block.max(HEAD_BYTES);
-    let threads = rayon::current_num_threads();
-    let (mut a, mut rows) = (body_off, Vec::new());
-    loop {
-        let b = (a + part).min(len);
-        let n = match b - a {
-            0 => 0,
-            k if k < 1 << 18 => 1,
-            _ => 4 * threads,
-        };
-        let step = (b - a).div_ceil(n.max(1));
-        rows = body.take_while_reading(rows, n, |k, reader| {
-            let pa = a + k * step;
-            let pb = (pa + step).min(b);
-            let piece = |bytes: &[u8]| reader.read(bytes);
-            read_piece(&f, pa, pb, pa == body_off, len, &piece)
-        })?;
-        if n == 0 {
-            break;
-        }
-        a = b;
-    }
+    body.read_body(&f, off + body_start, block)?;
     body.finish(path, &table, &mut rec)?;
     Some(rec)
 }

@@ -1161,21 +1161,8 @@ mod fast {
 /// The rows of one piece of a table's body ([`PieceReader::read`]).
 pub(crate) type BodyChunk = fast::Chunk;
 
-/// Reads one piece of a table's body (whole lines) on any thread, for [`BodyBlocks::take_while_reading`].
-pub(crate) struct PieceReader<'a> {
-    plan: &'a fast::Plan,
-    cols: &'a Columns,
-}
-
-impl PieceReader<'_> {
-    /// The rows of `piece` (whole lines); `None` at the first cell that is not plain or row that is an error.
-    pub(crate) fn read(&self, piece: &[u8]) -> Option<BodyChunk> {
-        fast::read_chunk(piece, self.plan, self.cols)
-    }
-}
-
 /// The body of a table read piece by piece (whole lines each, in file order) with the fast reader, so
-/// the text is never held whole: [`BodyBlocks::take_while_reading`] part by part, then [`BodyBlocks::finish`]. `None` from
+/// the text is never held whole: [`BodyBlocks::read_body`], then [`BodyBlocks::finish`]. `None` from
 /// either: a row that is not plain, or an error; the caller then reads the whole file with
 /// [`parse_body_text`] for the exact message (the recording is the same either way).
 pub(crate) struct BodyBlocks {
@@ -1194,22 +1181,15 @@ impl BodyBlocks {
         Some(BodyBlocks { cols, plan, samples })
     }
 
-    /// The rows taken so far get `chunks` (pieces read earlier, in file order) while, at the same time on the thread pool, `read(k, reader)` gives pieces `0..n` of the next
-    /// part of the file (`reader` reads one piece's whole lines); their rows are returned in order, for the
-    /// next call. The merge of one part of the file thus overlaps the reading of the next.
-    pub(crate) fn take_while_reading<F>(&mut self, chunks: Vec<BodyChunk>, n: usize, read: F) -> Option<Vec<BodyChunk>>
-    where
-        F: Fn(usize, &PieceReader<'_>) -> Option<BodyChunk> + Sync,
-    {
-        use rayon::prelude::*;
+    /// Read the body of the file `f` from byte `body_off` (a line start) to its end in parts of `part` bytes,
+    /// each in line-aligned pieces parsed by the fast reader on the thread pool, one part's rows added in
+    /// order while the next part is read ([`super::blocks::read_body`]).
+    pub(crate) fn read_body(&mut self, f: &std::fs::File, body_off: usize, part: usize) -> Option<()> {
         let BodyBlocks { cols, plan, samples } = self;
-        let reader = PieceReader { plan, cols };
-        let (taken, read) = rayon::join(
-            || fast::take_chunks(samples, reader.cols, chunks),
-            || (0..n).into_par_iter().map(|k| read(k, &reader)).collect::<Option<Vec<BodyChunk>>>(),
-        );
-        taken?;
-        read
+        let (cols, plan) = (&*cols, &*plan);
+        let piece = |lines: &[u8]| fast::read_chunk(lines, plan, cols);
+        let take = |s: &mut Samples, chunks: Vec<BodyChunk>| fast::take_chunks(s, cols, chunks);
+        super::blocks::read_body(f, body_off, part, &piece, samples, &take)
     }
 
     /// Time, rate, gaps and metadata, and the recording's fields, as [`parse_body_text`] ends.
